@@ -1,0 +1,1 @@
+ogm_library(ogm_lidar PUBLIC ogm_core PRIVATE embree TBB::tbb)

@@ -1,0 +1,1 @@
+ogm_library(ogm_grid PUBLIC ogm_core)
