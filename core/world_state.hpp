@@ -18,6 +18,8 @@ std::string_view agentClassName(AgentClass c);  ///< "car", "other_vehicle", "bi
 /// One SUMO vehicle or person, as a box. World frame.
 struct Agent {
   std::string id;                          ///< SUMO id
+  std::uint32_t instance = 0;              ///< numeric id, unique within a run (sim assigns in
+                                           ///< order of first appearance; ego = 1; 0 = none)
   AgentClass cls = AgentClass::kCar;       ///< coarse class
   FineClass shape = FineClass::kCar;       ///< mesh/label to use (car, truck, bus, bicyclist, ...)
   std::string sumo_type;                   ///< SUMO vehicle type id (or "person")
