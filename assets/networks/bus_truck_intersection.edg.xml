@@ -1,0 +1,12 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- ogmsim bundled network: bus_truck_intersection (netconvert plain edges) -->
+<edges>
+    <edge id="n_in" from="N" to="C" numLanes="2" speed="13.89"/>
+    <edge id="n_out" from="C" to="N" numLanes="2" speed="13.89"/>
+    <edge id="s_in" from="S" to="C" numLanes="2" speed="13.89"/>
+    <edge id="s_out" from="C" to="S" numLanes="2" speed="13.89"/>
+    <edge id="e_in" from="E" to="C" numLanes="3" speed="13.89"/>
+    <edge id="e_out" from="C" to="E" numLanes="3" speed="13.89"/>
+    <edge id="w_in" from="W" to="C" numLanes="3" speed="13.89"/>
+    <edge id="w_out" from="C" to="W" numLanes="3" speed="13.89"/>
+</edges>
