@@ -1,0 +1,239 @@
+#include "predictor/grid/ground_removal.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/error.hpp"
+
+namespace ogm::grid {
+namespace {
+
+// Radial height-grid region growing (Postica et al. 2016, as used by the reference
+// pipeline). Polar cells: `sectors` azimuth sectors x rings of `ring_width`.
+class RegionGrowing final : public GroundRemover {
+ public:
+  explicit RegionGrowing(const core::GroundRemovalConfig& c) : cfg_(c) {
+    if (c.sectors < 3 || c.sectors > 100000) {
+      throw core::Error("RegionGrowing : sectors " + std::to_string(c.sectors) + " outside [3, 100000]");
+    }
+    if (!(c.ring_width > 0.0) || !(c.max_range > c.ring_width)) {
+      throw core::Error("RegionGrowing : ring_width " + std::to_string(c.ring_width) + " m / max_range " +
+                        std::to_string(c.max_range) + " m invalid (need 0 < ring_width < max_range)");
+    }
+    if (c.max_step < 0.0 || c.max_slope < 0.0 || c.point_tolerance < 0.0 || c.vertical_tolerance < 0.0 ||
+        c.seed_radius < 0.0 || c.max_gap < 0.0) {
+      throw core::Error("RegionGrowing : max_step, max_slope, max_gap, point_tolerance and seed_radius must be >= 0");
+    }
+    sectors_ = c.sectors;
+    rings_ = static_cast<int>(std::ceil(c.max_range / c.ring_width));
+    const std::size_t n = static_cast<std::size_t>(sectors_) * static_cast<std::size_t>(rings_);
+    minz_.resize(n);
+    maxz_.resize(n);
+    est_.resize(n);
+    gap_.resize(n);
+  }
+  std::string_view name() const override { return "region_growing"; }
+
+  void classify(const core::LabeledCloud& cloud, const SweepGeometry& geo, std::vector<std::uint8_t>& ground) override {
+    const std::size_t n = cloud.size();
+    ground.assign(n, 0);
+    cell_.resize(n);
+    std::fill(minz_.begin(), minz_.end(), std::numeric_limits<float>::infinity());
+    std::fill(maxz_.begin(), maxz_.end(), -std::numeric_limits<float>::infinity());
+    const float sector_scale = static_cast<float>(sectors_) / kTwoPi;
+    const float inv_rw = static_cast<float>(1.0 / cfg_.ring_width);
+    const int last_s = sectors_ - 1, last_k = rings_ - 1;
+    const float* zs = cloud.z.data();
+    // 1. Lowest return per polar cell (sector-major: a radial walk is contiguous).
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!geo.valid[i]) continue;
+      const int s = std::min(static_cast<int>(geo.azimuth[i] * sector_scale), last_s);
+      const int k = std::min(static_cast<int>(geo.range[i] * inv_rw), last_k);
+      const std::uint32_t c = static_cast<std::uint32_t>(s * rings_ + k);
+      cell_[i] = c;
+      if (zs[i] < minz_[c]) minz_[c] = zs[i];
+      if (zs[i] > maxz_[c]) maxz_[c] = zs[i];
+    }
+    // 2. Grow ground outwards ring by ring. Inside the seed radius the reference is the
+    //    ego's own ground (z = 0 in the ego frame); beyond, a cell is ground when its
+    //    lowest return is within max_step + max_slope * distance of the ground estimate
+    //    of its own sector's previous ring, or of an observed ground cell of a
+    //    neighbouring sector's previous ring. The slope allowance covers the distance
+    //    since the last observed ground (capped at max_gap), and only cells without
+    //    vertical structure get it: a cell whose returns span more than max_step
+    //    vertically (a wall or a car's face seen without ground in front) must be within
+    //    max_step of the reference. Rejected or empty cells carry their sector's
+    //    estimate outwards.
+    const float rw = static_cast<float>(cfg_.ring_width);
+    const float step = static_cast<float>(cfg_.max_step), slope = static_cast<float>(cfg_.max_slope);
+    const float max_gap = static_cast<float>(cfg_.max_gap);
+    const int seed_rings = std::clamp(static_cast<int>(std::ceil(cfg_.seed_radius / cfg_.ring_width)), 1, rings_);
+    for (int k = 0; k < rings_; ++k) {
+      for (int s = 0; s < sectors_; ++s) {
+        const std::size_t c = static_cast<std::size_t>(s) * rings_ + k;
+        const float mz = minz_[c];
+        if (k < seed_rings) {
+          if (std::fabs(mz) <= step) {
+            est_[c] = mz;
+            gap_[c] = 0.f;
+          } else {
+            est_[c] = 0.f;
+            gap_[c] = (k + 0.5f) * rw;
+          }
+          continue;
+        }
+        const std::size_t prev = c - 1;
+        bool accept = false;
+        if (std::isfinite(mz)) {
+          const bool vertical = maxz_[c] - mz > step;
+          auto ok = [&](std::size_t j) {
+            const float allowance = vertical ? 0.f : slope * std::min(gap_[j] + rw, max_gap);
+            return std::fabs(mz - est_[j]) <= step + allowance;
+          };
+          accept = ok(prev);
+          if (!accept) {
+            const int sl = s == 0 ? last_s : s - 1, sr = s == last_s ? 0 : s + 1;
+            for (int sn : {sl, sr}) {
+              const std::size_t j = static_cast<std::size_t>(sn) * rings_ + k - 1;
+              if (gap_[j] == 0.f && ok(j)) {
+                accept = true;
+                break;
+              }
+            }
+          }
+        }
+        if (accept) {
+          est_[c] = mz;
+          gap_[c] = 0.f;
+        } else {
+          est_[c] = est_[prev];
+          gap_[c] = gap_[prev] + rw;
+        }
+      }
+    }
+    // 3. A point is ground when it lies within point_tolerance above its cell's ground.
+    //    Cells with vertical structure (a wall's or a car's foot) use the tighter
+    //    vertical_tolerance so the structure's lowest returns stay non-ground.
+    const float tol = static_cast<float>(cfg_.point_tolerance), vtol = static_cast<float>(cfg_.vertical_tolerance);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!geo.valid[i]) continue;
+      const std::uint32_t c = cell_[i];
+      ground[i] = zs[i] <= est_[c] + (maxz_[c] - minz_[c] > step ? vtol : tol);
+    }
+  }
+
+ private:
+  core::GroundRemovalConfig cfg_;
+  int sectors_ = 0, rings_ = 0;
+  std::vector<float> minz_, maxz_, est_, gap_;
+  std::vector<std::uint32_t> cell_;
+};
+
+class FixedHeight final : public GroundRemover {
+ public:
+  explicit FixedHeight(const core::GroundRemovalConfig& c) : thr_(static_cast<float>(c.fixed_height_threshold)) {}
+  std::string_view name() const override { return "fixed_height"; }
+  void classify(const core::LabeledCloud& cloud, const SweepGeometry& geo, std::vector<std::uint8_t>& ground) override {
+    ground.assign(cloud.size(), 0);
+    for (std::size_t i = 0; i < cloud.size(); ++i) ground[i] = geo.valid[i] && cloud.z[i] < thr_;
+  }
+
+ private:
+  float thr_;
+};
+
+// Oracle: the point labels themselves (ground classes and curbs).
+class FromLabels final : public GroundRemover {
+ public:
+  std::string_view name() const override { return "labels"; }
+  void classify(const core::LabeledCloud& cloud, const SweepGeometry& geo, std::vector<std::uint8_t>& ground) override {
+    ground.assign(cloud.size(), 0);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const auto l = cloud.label[i];
+      const bool g = l < core::kNumFineClasses &&
+                     (core::isGround(static_cast<core::FineClass>(l)) || l == static_cast<int>(core::FineClass::kCurb));
+      ground[i] = geo.valid[i] && g;
+    }
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<GroundRemover> makeGroundRemover(const core::GroundRemovalConfig& cfg) {
+  switch (cfg.method) {
+    case core::GroundMethod::kRegionGrowing:
+      return std::make_unique<RegionGrowing>(cfg);
+    case core::GroundMethod::kFixedHeight:
+      return std::make_unique<FixedHeight>(cfg);
+    case core::GroundMethod::kLabels:
+      return std::make_unique<FromLabels>();
+  }
+  throw core::Error("grid::makeGroundRemover(...) : unknown method " + std::to_string(static_cast<int>(cfg.method)));
+}
+
+std::string_view groundMethodName(core::GroundMethod m) {
+  switch (m) {
+    case core::GroundMethod::kRegionGrowing:
+      return "region_growing";
+    case core::GroundMethod::kFixedHeight:
+      return "fixed_height";
+    case core::GroundMethod::kLabels:
+      return "labels";
+  }
+  return "unknown";
+}
+
+core::GroundMethod groundMethodFromName(std::string_view name) {
+  if (name == "region_growing") return core::GroundMethod::kRegionGrowing;
+  if (name == "fixed_height") return core::GroundMethod::kFixedHeight;
+  if (name == "labels") return core::GroundMethod::kLabels;
+  throw core::Error("ground removal method '" + std::string(name) +
+                    "' unknown (allowed: region_growing, fixed_height, labels)");
+}
+
+std::vector<std::uint8_t> removeGround(const core::LabeledCloud& cloud, const core::GroundRemovalConfig& cfg) {
+  SweepGeometry geo;
+  geo.compute(cloud, 0.f, 0.f);
+  std::vector<std::uint8_t> g;
+  makeGroundRemover(cfg)->classify(cloud, geo, g);
+  return g;
+}
+
+GroundMetrics& GroundMetrics::operator+=(const GroundMetrics& o) {
+  tp += o.tp;
+  fp += o.fp;
+  fn += o.fn;
+  tn += o.tn;
+  ignored += o.ignored;
+  return *this;
+}
+
+GroundMetrics groundMetrics(const core::LabeledCloud& cloud, const std::vector<std::uint8_t>& ground,
+                            const core::GridSpec* spec) {
+  if (ground.size() != cloud.size()) {
+    throw core::Error("grid::groundMetrics(...) : " + std::to_string(ground.size()) + " flags for " +
+                      std::to_string(cloud.size()) + " points");
+  }
+  GroundMetrics m;
+  const auto curb = static_cast<std::uint16_t>(core::FineClass::kCurb);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const bool finite = std::isfinite(cloud.x[i]) && std::isfinite(cloud.y[i]) && std::isfinite(cloud.z[i]);
+    if (!finite || cloud.label[i] == curb) {
+      ++m.ignored;
+      continue;
+    }
+    if (spec && !spec->cell(cloud.x[i], cloud.y[i])) continue;
+    const auto l = cloud.label[i];
+    const bool truth = l < core::kNumFineClasses && core::isGround(static_cast<core::FineClass>(l));
+    const bool pred = ground[i] != 0;
+    m.tp += truth && pred;
+    m.fp += !truth && pred;
+    m.fn += truth && !pred;
+    m.tn += !truth && !pred;
+  }
+  return m;
+}
+
+}  // namespace ogm::grid

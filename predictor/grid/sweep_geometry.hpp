@@ -1,0 +1,39 @@
+#pragma once
+// Per-point quantities every grid-builder stage needs, computed once per sweep:
+// finiteness, horizontal range and azimuth from the sensor (2-D, ego frame).
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "core/labeled_cloud.hpp"
+
+namespace ogm::grid {
+
+inline constexpr float kTwoPi = 6.28318530717958647692f;
+
+/// atan2 in [0, 2 pi) with a 7th-order minimax polynomial (max error ~1e-5 rad), a
+/// few times faster than std::atan2; enough for azimuth bins of 0.1 deg and wider.
+inline float fastAzimuth(float y, float x) {
+  const float ax = std::fabs(x), ay = std::fabs(y);
+  const float mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;
+  const float a = mx > 0.f ? mn / mx : 0.f;
+  const float s = a * a;
+  float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
+  if (ay > ax) r = 1.57079632679489662f - r;
+  if (x < 0.f) r = 3.14159265358979324f - r;
+  if (y < 0.f) r = kTwoPi - r;
+  return r >= kTwoPi ? 0.f : r;
+}
+
+struct SweepGeometry {
+  std::vector<std::uint8_t> valid;  ///< 1 = all of x, y, z finite
+  std::vector<float> range;         ///< horizontal distance from the sensor [m]
+  std::vector<float> azimuth;       ///< [0, 2 pi) counter-clockwise from the ego's x axis [rad]
+  std::size_t non_finite = 0;       ///< points skipped for NaN / infinite coordinates
+
+  /// Fill for `cloud`, rays starting at the sensor position (sx, sy) in the ego frame.
+  void compute(const core::LabeledCloud& cloud, float sx, float sy);
+};
+
+}  // namespace ogm::grid
