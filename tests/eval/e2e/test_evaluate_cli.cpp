@@ -1,0 +1,100 @@
+// End to end: the real ogmsim binary's `evaluate` and `render` on a dataset and a
+// prediction file written through io, and their bad inputs (one line, exit 2).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "eval/image.hpp"
+#include "tests/eval/eval_fixture.hpp"
+
+using namespace ogm_test;  // NOLINT: test fixture helpers
+
+namespace {
+struct Result {
+  int code;
+  std::string out;
+};
+Result run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " " + std::string(OGMSIM_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+}  // namespace
+
+TEST(EvaluateCli, PredFileAndBaselines) {
+  Fixture fx("test-evaluate-cli");
+  const auto pred = fx.persistenceFile("user_model", grid(), 4);
+  const auto out = fx.dir / "report";
+  const auto r = run("evaluate --data " + fx.data.string() + " --pred " + pred.string() + " --out " + out.string() +
+                     " --qualitative 1");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("user_model"), std::string::npos) << r.out;
+  std::ifstream f(out / "metrics.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["model_order"].size(), 3u);
+  EXPECT_EQ(j["models"]["user_model"]["mse"]["per_step"].size(), 15u);
+  EXPECT_TRUE(j["provenance"].contains("mesa"));
+  for (const char* name : {"table.md", "per_step.csv", "index.html", "is.png"}) EXPECT_TRUE(fs::exists(out / name));
+  // baselines none + no pred: nothing to score
+  const auto none = run("evaluate --data " + fx.data.string() + " --baselines none --out " + out.string() + "2");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_EQ(lines(none.out), 1) << none.out;
+}
+
+TEST(EvaluateCli, BadInputIsOneLineExit2) {
+  Fixture fx("test-evaluate-cli-bad");
+  const auto small = fx.persistenceFile("small", grid(16), 4);
+  for (const std::string& args :
+       {"evaluate --data " + fx.data.string() + " --pred " + small.string() + " --out " + (fx.dir / "r").string(),
+        "evaluate --data " + fx.data.string() + " --out /proc/forbidden/r",
+        "evaluate --data " + (fx.dir / "missing.h5").string() + " --out " + (fx.dir / "r").string(),
+        "evaluate --data " + fx.data.string() + " --baselines oracle --out " + (fx.dir / "r").string(),
+        "render --grids " + fx.data.string() + " --frame 25 --out " + (fx.dir / "x.png").string(),
+        "render --grids " + fx.data.string() + " --pred " + small.string() + " --frame 7 --out " +
+            (fx.dir / "x.png").string()}) {
+    const auto r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.out;
+    EXPECT_EQ(lines(r.out), 1) << args << "\n" << r.out;
+  }
+  EXPECT_FALSE(fs::exists(fx.dir / "r"));
+}
+
+TEST(RenderCli, GridsWithPredictionAndScene) {
+  Fixture fx("test-render-cli");
+  const auto pred = fx.persistenceFile("p", grid(), 4);
+  const auto png = fx.dir / "frame.png";
+  auto r = run("render --grids " + fx.data.string() + " --pred " + pred.string() +
+               " --frame 9 --sample 1 --cell-px 2 --out " + png.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto img = ogm::eval::readPng(png);
+  EXPECT_EQ(img.width, 6 + 3 * (64 + 6));  // eOGM | prediction | SMGM, 64 px each
+  // the wall row (grid row 4) is occupied: red in the first panel
+  EXPECT_EQ(img.rgb(6 + 10, 26 + 6 + 4 * 2), (ogm::eval::Rgb{242, 13, 0}));
+  r = run("render --grids " + fx.data.string() + " --frame 3 --view scene --width 320 --height 240 --out " +
+          png.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(ogm::eval::readPng(png).width, 320);
+}
+
+TEST(RenderCli, MissingOsMesaIsOneLineAndMetricsStillWork) {
+  Fixture fx("test-render-cli-noosmesa");
+  const std::string env = "OGM_OSMESA_LIBRARY=/nonexistent/libOSMesa.so";
+  auto r = run("render --grids " + fx.data.string() + " --frame 3 --out " + (fx.dir / "x.png").string(), env);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("OSMesa unavailable"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(fx.dir / "x.png"));
+  r = run("--quiet evaluate --data " + fx.data.string() + " --out " + (fx.dir / "r").string(), env);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(fx.dir / "r" / "metrics.json"));
+  EXPECT_FALSE(fs::exists(fx.dir / "r" / "qualitative_0.png"));
+}
