@@ -1,0 +1,64 @@
+#pragma once
+// Predictor settings (predictor/model/): PredNet architecture per module, the
+// Double-Prong prongs, the label variant, and the two training stages. Plain
+// aggregates with defaults; YAML parsing in io/model_yaml.cpp. PAPER.md "Model" and
+// "Training" give the method; the defaults are cpu.yaml's sizes.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ogm::core {
+
+/// One PredNet (Lotter et al., coxlab reference code). Layer l has an A/Â stack of
+/// stack_sizes[l] channels and a ConvLSTM R_l of r_stack_sizes[l] channels. The first
+/// entry of both is the input's channel count: it is set by the module (2 for eOGMs,
+/// K for the semantic module's one-hot SMGMs) and any value in a file is checked.
+struct PredNetConfig {
+  std::vector<int> stack_sizes = {2, 16, 32, 64};        ///< A_l / Â_l channels per layer [-]
+  std::vector<int> r_stack_sizes = {2, 16, 32, 64};      ///< R_l channels per layer [-]
+  std::vector<int> a_filt_sizes = {3, 3, 3};             ///< kernel of conv(E_{l-1}) -> A_l, l >= 1 [cells]
+  std::vector<int> ahat_filt_sizes = {3, 3, 3, 3};       ///< kernel of conv(R_l) -> Â_l [cells]
+  std::vector<int> r_filt_sizes = {3, 3, 3, 3};          ///< kernel of the ConvLSTM gates [cells]
+  std::vector<float> layer_loss_weights = {1, 0, 0, 0};  ///< weight of mean(E_l) in the stage-1 loss [-]
+  float pixel_max = 1.0f;                                ///< Â_0 clipped to this (occupancy masses) [-]
+  std::string gate_activation = "hard_sigmoid";          ///< "hard_sigmoid" (Keras, ref code) or "sigmoid"
+
+  int layers() const { return static_cast<int>(stack_sizes.size()); }
+};
+
+/// One training stage (PAPER.md "Training"): stage 1 next-frame prediction (error
+/// mode), stage 2 recursive fine-tuning from stage 1's best weights.
+struct TrainStageConfig {
+  int epochs = 10;              ///< epochs of this stage; 0 skips the stage
+  int samples_per_epoch = 500;  ///< training sequences drawn per epoch [sequences]
+  double lr = 1e-4;             ///< Adam learning rate [-]
+  double lr_late = 1e-5;        ///< learning rate from epoch lr_late_epoch on [-]
+  int lr_late_epoch = 1 << 30;  ///< first epoch (0-based) at lr_late
+};
+
+struct TrainConfig {
+  int batch_size = 4;       ///< sequences per optimisation step
+  int val_samples = 64;     ///< validation sequences per epoch (the first ones of 'val'; 0 = all)
+  std::uint64_t seed = 1;   ///< weight initialisation and data order
+  TrainStageConfig stage1;  ///< next-frame, loss = weighted MAE of the E units
+  TrainStageConfig stage2;  ///< recursive 15-step, loss = 0.5 * MAE of predicted frames
+  /// Per-frame loss weights of stage 1, one per frame; empty = ref code's default
+  /// (0 on the first frame, 1/(frames-1) on the others).
+  std::vector<float> time_loss_weights;
+};
+
+struct ModelConfig {
+  int frames = 20;          ///< sequence length [frames]
+  int extrap_start = 5;     ///< observed frames; from this step on the input is the previous prediction
+  PredNetConfig occupancy;  ///< the occupancy module ("ours") and the PredNet baseline
+  PredNetConfig semantic;   ///< the semantic module (stack_sizes[0] = K)
+  PredNetConfig static_prong{{2, 16, 32}, {2, 16, 32}, {3, 3}, {3, 3, 3}, {3, 3, 3}, {1, 0, 0}};  ///< Double-Prong
+  PredNetConfig dynamic_prong{{2, 16}, {2, 16}, {3}, {3, 3}, {3, 3}, {1, 0}};                     ///< Double-Prong
+  float dynamic_loss_weight = 10.0f;   ///< Double-Prong loss = static + this x dynamic [-]
+  std::string label_variant = "full";  ///< "full" | "4-label" | "6-label" | "binary" (core/labels.hpp)
+  TrainConfig train;
+
+  int predicted() const { return frames - extrap_start; }
+};
+
+}  // namespace ogm::core

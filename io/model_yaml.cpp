@@ -1,0 +1,221 @@
+#include "io/model_yaml.hpp"
+
+#include "core/error.hpp"
+#include "core/labels.hpp"
+#include "io/yaml.hpp"
+
+namespace ogm::io {
+namespace {
+
+void readPredNet(const std::filesystem::path& file, const YAML::Node& n, const std::string& ctx,
+                 core::PredNetConfig& p) {
+  if (!n.IsDefined() || n.IsNull()) return;
+  checkKeys(file, n, ctx,
+            {"stack_sizes", "r_stack_sizes", "a_filt_sizes", "ahat_filt_sizes", "r_filt_sizes", "layer_loss_weights",
+             "pixel_max", "gate_activation"});
+  const bool had_r = n["r_stack_sizes"].IsDefined();
+  read(file, n, "stack_sizes", p.stack_sizes);
+  if (!had_r) p.r_stack_sizes = p.stack_sizes;  // ref code: R stack sizes equal the stack sizes
+  read(file, n, "r_stack_sizes", p.r_stack_sizes);
+  const int L = p.layers();
+  // Filter sizes default to 3 x 3 everywhere (ref code); layer loss weights to [1, 0, ...].
+  if (!n["a_filt_sizes"].IsDefined()) p.a_filt_sizes.assign(static_cast<std::size_t>(std::max(0, L - 1)), 3);
+  if (!n["ahat_filt_sizes"].IsDefined()) p.ahat_filt_sizes.assign(static_cast<std::size_t>(L), 3);
+  if (!n["r_filt_sizes"].IsDefined()) p.r_filt_sizes.assign(static_cast<std::size_t>(L), 3);
+  if (!n["layer_loss_weights"].IsDefined()) {
+    p.layer_loss_weights.assign(static_cast<std::size_t>(L), 0.0f);
+    if (L > 0) p.layer_loss_weights[0] = 1.0f;
+  }
+  read(file, n, "a_filt_sizes", p.a_filt_sizes);
+  read(file, n, "ahat_filt_sizes", p.ahat_filt_sizes);
+  read(file, n, "r_filt_sizes", p.r_filt_sizes);
+  read(file, n, "layer_loss_weights", p.layer_loss_weights);
+  read(file, n, "pixel_max", p.pixel_max);
+  read(file, n, "gate_activation", p.gate_activation);
+}
+
+void readStage(const std::filesystem::path& file, const YAML::Node& n, const std::string& ctx,
+               core::TrainStageConfig& s) {
+  if (!n.IsDefined() || n.IsNull()) return;
+  checkKeys(file, n, ctx, {"epochs", "samples_per_epoch", "lr", "lr_late", "lr_late_epoch"});
+  read(file, n, "epochs", s.epochs);
+  read(file, n, "samples_per_epoch", s.samples_per_epoch);
+  read(file, n, "lr", s.lr);
+  read(file, n, "lr_late", s.lr_late);
+  read(file, n, "lr_late_epoch", s.lr_late_epoch);
+}
+
+void checkPredNet(const core::PredNetConfig& p, const std::string& w) {
+  const auto L = static_cast<std::size_t>(p.layers());
+  auto fail = [&](const std::string& m) { throw core::Error(w + ": " + m); };
+  if (L < 1) fail("stack_sizes must list at least one layer");
+  if (p.r_stack_sizes.size() != L)
+    fail("r_stack_sizes has " + std::to_string(p.r_stack_sizes.size()) + " entries, stack_sizes " + std::to_string(L));
+  if (p.a_filt_sizes.size() != L - 1)
+    fail("a_filt_sizes has " + std::to_string(p.a_filt_sizes.size()) +
+         " entries, expected layers - 1 = " + std::to_string(L - 1));
+  if (p.ahat_filt_sizes.size() != L) fail("ahat_filt_sizes must have one entry per layer (" + std::to_string(L) + ")");
+  if (p.r_filt_sizes.size() != L) fail("r_filt_sizes must have one entry per layer (" + std::to_string(L) + ")");
+  if (p.layer_loss_weights.size() != L)
+    fail("layer_loss_weights must have one entry per layer (" + std::to_string(L) + ")");
+  for (std::size_t l = 0; l < L; ++l) {
+    if (p.stack_sizes[l] < 1 || p.r_stack_sizes[l] < 1) fail("stack sizes must be positive");
+    if (p.ahat_filt_sizes[l] < 1 || p.ahat_filt_sizes[l] % 2 == 0 || p.r_filt_sizes[l] < 1 ||
+        p.r_filt_sizes[l] % 2 == 0)
+      fail("filter sizes must be odd and positive");
+  }
+  for (int k : p.a_filt_sizes)
+    if (k < 1 || k % 2 == 0) fail("a_filt_sizes must be odd and positive, got " + std::to_string(k));
+  if (!(p.pixel_max > 0)) fail("pixel_max must be positive");
+  if (p.gate_activation != "hard_sigmoid" && p.gate_activation != "sigmoid")
+    fail("gate_activation must be 'hard_sigmoid' or 'sigmoid', got '" + p.gate_activation + "'");
+}
+
+void checkStage(const core::TrainStageConfig& s, const std::string& w) {
+  if (s.epochs < 0) throw core::Error(w + ": epochs must be >= 0");
+  if (s.samples_per_epoch < 1) throw core::Error(w + ": samples_per_epoch must be >= 1");
+  if (!(s.lr > 0) || !(s.lr_late > 0)) throw core::Error(w + ": learning rates must be positive");
+}
+
+nlohmann::json toJson(const core::PredNetConfig& p) {
+  return {{"stack_sizes", p.stack_sizes},   {"r_stack_sizes", p.r_stack_sizes},
+          {"a_filt_sizes", p.a_filt_sizes}, {"ahat_filt_sizes", p.ahat_filt_sizes},
+          {"r_filt_sizes", p.r_filt_sizes}, {"layer_loss_weights", p.layer_loss_weights},
+          {"pixel_max", p.pixel_max},       {"gate_activation", p.gate_activation}};
+}
+nlohmann::json toJson(const core::TrainStageConfig& s) {
+  return {{"epochs", s.epochs},
+          {"samples_per_epoch", s.samples_per_epoch},
+          {"lr", s.lr},
+          {"lr_late", s.lr_late},
+          {"lr_late_epoch", s.lr_late_epoch}};
+}
+
+template <typename T>
+void get(const nlohmann::json& j, const char* key, T& out) {
+  if (!j.contains(key)) throw core::Error("model config JSON: missing key '" + std::string(key) + "'");
+  try {
+    out = j.at(key).get<T>();
+  } catch (const nlohmann::json::exception& e) {
+    throw core::Error("model config JSON: bad value for '" + std::string(key) + "': " + e.what());
+  }
+}
+core::PredNetConfig prednetFromJson(const nlohmann::json& j) {
+  core::PredNetConfig p;
+  get(j, "stack_sizes", p.stack_sizes);
+  get(j, "r_stack_sizes", p.r_stack_sizes);
+  get(j, "a_filt_sizes", p.a_filt_sizes);
+  get(j, "ahat_filt_sizes", p.ahat_filt_sizes);
+  get(j, "r_filt_sizes", p.r_filt_sizes);
+  get(j, "layer_loss_weights", p.layer_loss_weights);
+  get(j, "pixel_max", p.pixel_max);
+  get(j, "gate_activation", p.gate_activation);
+  return p;
+}
+core::TrainStageConfig stageFromJson(const nlohmann::json& j) {
+  core::TrainStageConfig s;
+  get(j, "epochs", s.epochs);
+  get(j, "samples_per_epoch", s.samples_per_epoch);
+  get(j, "lr", s.lr);
+  get(j, "lr_late", s.lr_late);
+  get(j, "lr_late_epoch", s.lr_late_epoch);
+  return s;
+}
+
+}  // namespace
+
+void validateModelConfig(const core::ModelConfig& c, const std::string& w) {
+  if (c.frames < 2) throw core::Error(w + ": frames must be >= 2");
+  if (c.extrap_start < 1 || c.extrap_start >= c.frames)
+    throw core::Error(w + ": extrap_start must be in [1, frames), got " + std::to_string(c.extrap_start));
+  checkPredNet(c.occupancy, w + ": occupancy");
+  checkPredNet(c.semantic, w + ": semantic");
+  checkPredNet(c.static_prong, w + ": double_prong.static");
+  checkPredNet(c.dynamic_prong, w + ": double_prong.dynamic");
+  for (const auto* p : {&c.occupancy, &c.static_prong, &c.dynamic_prong})
+    if (p->stack_sizes[0] != 2 || p->r_stack_sizes[0] != 2)
+      throw core::Error(w +
+                        ": occupancy PredNets take 2 input channels (m(O), m(E)); stack_sizes[0] and "
+                        "r_stack_sizes[0] must be 2");
+  core::variantFromName(c.label_variant);
+  if (c.train.batch_size < 1) throw core::Error(w + ": train.batch_size must be >= 1");
+  if (c.train.val_samples < 0) throw core::Error(w + ": train.val_samples must be >= 0");
+  checkStage(c.train.stage1, w + ": train.stage1");
+  checkStage(c.train.stage2, w + ": train.stage2");
+  if (!c.train.time_loss_weights.empty() && static_cast<int>(c.train.time_loss_weights.size()) != c.frames)
+    throw core::Error(w + ": train.time_loss_weights has " + std::to_string(c.train.time_loss_weights.size()) +
+                      " entries, expected one per frame (" + std::to_string(c.frames) + ")");
+}
+
+core::ModelConfig loadModelConfig(const std::filesystem::path& file) {
+  const YAML::Node root = loadYamlFile(file);
+  core::ModelConfig c;
+  checkKeys(file, root, "root", {"frames", "extrap_start", "occupancy", "semantic", "double_prong", "labels", "train"});
+  read(file, root, "frames", c.frames);
+  read(file, root, "extrap_start", c.extrap_start);
+  readPredNet(file, root["occupancy"], "occupancy", c.occupancy);
+  readPredNet(file, root["semantic"], "semantic", c.semantic);
+  if (const YAML::Node dp = root["double_prong"]; dp.IsDefined() && !dp.IsNull()) {
+    checkKeys(file, dp, "double_prong", {"static", "dynamic", "dynamic_loss_weight"});
+    readPredNet(file, dp["static"], "double_prong.static", c.static_prong);
+    readPredNet(file, dp["dynamic"], "double_prong.dynamic", c.dynamic_prong);
+    read(file, dp, "dynamic_loss_weight", c.dynamic_loss_weight);
+  }
+  read(file, root, "labels", c.label_variant);
+  if (const YAML::Node t = root["train"]; t.IsDefined() && !t.IsNull()) {
+    checkKeys(file, t, "train", {"batch_size", "val_samples", "seed", "stage1", "stage2", "time_loss_weights"});
+    read(file, t, "batch_size", c.train.batch_size);
+    read(file, t, "val_samples", c.train.val_samples);
+    read(file, t, "seed", c.train.seed);
+    read(file, t, "time_loss_weights", c.train.time_loss_weights);
+    readStage(file, t["stage1"], "train.stage1", c.train.stage1);
+    readStage(file, t["stage2"], "train.stage2", c.train.stage2);
+  }
+  // The semantic module's input width is K (set from the label variant); accept any
+  // first entry in the file and let the model set it.
+  validateModelConfig(c, file.string());
+  return c;
+}
+
+nlohmann::json toJson(const core::ModelConfig& c) {
+  return {{"frames", c.frames},
+          {"extrap_start", c.extrap_start},
+          {"occupancy", toJson(c.occupancy)},
+          {"semantic", toJson(c.semantic)},
+          {"double_prong",
+           {{"static", toJson(c.static_prong)},
+            {"dynamic", toJson(c.dynamic_prong)},
+            {"dynamic_loss_weight", c.dynamic_loss_weight}}},
+          {"labels", c.label_variant},
+          {"train",
+           {{"batch_size", c.train.batch_size},
+            {"val_samples", c.train.val_samples},
+            {"seed", c.train.seed},
+            {"time_loss_weights", c.train.time_loss_weights},
+            {"stage1", toJson(c.train.stage1)},
+            {"stage2", toJson(c.train.stage2)}}}};
+}
+
+core::ModelConfig modelConfigFromJson(const nlohmann::json& j) {
+  core::ModelConfig c;
+  get(j, "frames", c.frames);
+  get(j, "extrap_start", c.extrap_start);
+  c.occupancy = prednetFromJson(j.at("occupancy"));
+  c.semantic = prednetFromJson(j.at("semantic"));
+  const auto& dp = j.at("double_prong");
+  c.static_prong = prednetFromJson(dp.at("static"));
+  c.dynamic_prong = prednetFromJson(dp.at("dynamic"));
+  get(dp, "dynamic_loss_weight", c.dynamic_loss_weight);
+  get(j, "labels", c.label_variant);
+  const auto& t = j.at("train");
+  get(t, "batch_size", c.train.batch_size);
+  get(t, "val_samples", c.train.val_samples);
+  get(t, "seed", c.train.seed);
+  get(t, "time_loss_weights", c.train.time_loss_weights);
+  c.train.stage1 = stageFromJson(t.at("stage1"));
+  c.train.stage2 = stageFromJson(t.at("stage2"));
+  validateModelConfig(c, "model config JSON");
+  return c;
+}
+
+}  // namespace ogm::io

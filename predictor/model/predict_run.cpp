@@ -1,0 +1,60 @@
+#include "predictor/model/predict_run.hpp"
+
+#include <chrono>
+
+#include "core/error.hpp"
+#include "io/dataset.hpp"
+#include "io/hash.hpp"
+#include "io/predictions.hpp"
+#include "predictor/model/persist.hpp"
+#include "predictor/model/version.hpp"
+
+namespace ogm::model {
+
+PredictResult predictSplit(const PredictOptions& o) {
+  setThreads(o.threads);
+  const io::Split split = io::splitFromName(o.split);
+  LoadedModel lm = loadModel(o.model, std::nullopt, o.device);
+  Model& m = lm.model;
+  if (!m.hasOccupancy())
+    throw core::Error(o.model.string() + ": a 'semantic' model predicts no eOGMs; use an 'ours' checkpoint");
+  io::DatasetReader reader(o.data);
+  const std::string data_name = o.data.string();
+  checkCompatible(m, lm.meta, reader.attributes(), o.model.string(), data_name);
+  const std::size_t n = reader.size(split);
+  if (n == 0) throw core::Error(data_name + ": split '" + o.split + "' is missing or empty");
+
+  io::PredictionInfo info;
+  info.source_data_hash = io::datasetContentHash(o.data);
+  info.split = o.split;
+  info.checkpoint_hash = io::sha256File(o.model);
+  info.model_type = modelTypeName(m.type());
+  info.label_variant = m.config().label_variant;
+  info.num_classes = m.numClasses();
+  info.observed_frames = m.config().extrap_start;
+  info.predicted_frames = m.config().predicted();
+  info.grid = reader.attributes().grid;
+  info.provenance_json = o.provenance.dump();
+  io::PredictionWriter w(o.out, info);
+
+  unsigned fields = io::kFieldEogm;
+  if (m.hasSemantics()) fields |= io::kFieldSmgm;
+  if (m.needsMask()) fields |= io::kFieldDynamicMask;
+  PredictResult r;
+  double total_ms = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Batch b = toModelBatch(reader.read(split, i, 1, fields), m, o.split, {i}, data_name);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Forecast f = m.predict(b);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    total_ms += ms;
+    w.append(f.eogm.data(), f.smgm.empty() ? nullptr : f.smgm.data(), static_cast<float>(ms));
+    if (o.progress) o.progress(i + 1, n);
+  }
+  w.commit();
+  r.samples = n;
+  r.mean_latency_ms = total_ms / static_cast<double>(n);
+  return r;
+}
+
+}  // namespace ogm::model

@@ -1,0 +1,31 @@
+#pragma once
+// `ogmsim predict`: run a checkpoint over every sample of one split, one sample at a
+// time (so latency_ms is a per-sample figure), streaming into an io/predictions file.
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace ogm::model {
+
+struct PredictOptions {
+  std::filesystem::path model;  ///< checkpoint
+  std::filesystem::path data;   ///< dataset file
+  std::filesystem::path out;    ///< prediction file (written atomically)
+  std::string split = "test";
+  std::string device = "cpu";
+  int threads = 0;  ///< <= 0 = all cores
+  nlohmann::json provenance = nlohmann::json::object();
+  std::function<void(std::size_t done, std::size_t total)> progress;
+};
+
+struct PredictResult {
+  std::size_t samples = 0;
+  double mean_latency_ms = 0;
+};
+
+/// Throws core::Error (missing/empty split, checkpoint that does not fit the data,
+/// NaNs with the sample index) before the output appears; the output is complete or absent.
+PredictResult predictSplit(const PredictOptions& o);
+
+}  // namespace ogm::model
