@@ -21,7 +21,8 @@ struct GroundRemovalConfig {
   // Polar height grid (region growing).
   int sectors = 360;                 ///< azimuth sectors of the polar grid [-]
   double ring_width = 0.5;           ///< radial size of a polar cell [m]
-  double max_range = 80.0;           ///< polar grid radius; points beyond use the last ring's ground [m]
+  double max_range = 40.0;  ///< polar grid radius; points beyond are judged against their sector's
+                            ///< last ring and do not shape it [m]
   double seed_radius = 3.0;          ///< rings inside this radius are seeded at the ego's ground (z = 0) [m]
   double max_slope = 0.15;           ///< ground may rise/fall this much per metre between cells [m/m]
   double max_gap = 8.0;              ///< the slope allowance covers at most this distance without ground [m]

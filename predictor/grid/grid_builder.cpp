@@ -105,8 +105,10 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
   // 2. Per-point SMGM ids (labels stand in for a segmenter's output), optional noise.
   const auto& lut = smgmLookup();
   point_ids_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) point_ids_[i] = lut[cloud.label[i]];
+  const std::uint16_t* labels = cloud.label.data();
+  for (std::size_t i = 0; i < n; ++i) point_ids_[i] = lut[labels[i]];
   applySegmentationNoise(cloud, cfg_.noise, frame_index, point_ids_);
+  const std::uint8_t* ids = point_ids_.data();
 
   // 3. One pass over the points: occupied cells, per-bin first occupied range and last
   //    ground range, SMGM counts. Points inside the ego footprint do not occupy or end
@@ -116,7 +118,6 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
   counts_.assign(cells * kK, 0);
   bin_occ_.assign(static_cast<std::size_t>(bins), std::numeric_limits<float>::infinity());
   bin_end_.assign(static_cast<std::size_t>(bins), -1.f);
-  point_cell_.resize(n);
   const float bin_scale = static_cast<float>(bins) / kTwoPi;
   const float hl = static_cast<float>(cfg_.height_limit);
   const float inv = static_cast<float>(1.0 / s.resolution);
@@ -126,44 +127,54 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
   const float* xs = cloud.x.data();
   const float* ys = cloud.y.data();
   const float* zs = cloud.z.data();
-  std::size_t ground_count = 0;
+  std::size_t ground_count = 0, above = 0, outside = 0;
+  ground_pts_.clear();
+  const std::uint8_t* valid = geo_.valid.data();
+  const std::uint8_t* gnd = ground_.data();
+  const float* az = geo_.azimuth.data();
+  const float* rg = geo_.range.data();
+  std::uint32_t* counts = counts_.data();
+  std::uint8_t* occ = occ_.data();
+  float* bin_occ = bin_occ_.data();
+  float* bin_end = bin_end_.data();
+  const std::size_t last_bin = bin_occ_.size() - 1;
   for (std::size_t i = 0; i < n; ++i) {
-    point_cell_[i] = -1;
-    if (!geo_.valid[i]) continue;
-    ground_count += ground_[i];
+    if (!valid[i]) continue;
+    ground_count += gnd[i];
     if (zs[i] > hl) {
-      ++stats_.above_limit;
+      ++above;
       continue;
     }
-    const float fr = std::floor(hr - ys[i] * inv), fc = std::floor(hc + xs[i] * inv);
+    // Truncation is floor here: the range check comes first (no std::floor call).
+    const float fr = hr - ys[i] * inv, fc = hc + xs[i] * inv;
     const bool inside = fr >= 0.f && fr < rows_f && fc >= 0.f && fc < cols_f;
     std::int32_t cell = -1;
     if (inside) {
       cell = static_cast<std::int32_t>(fr) * s.cols + static_cast<std::int32_t>(fc);
-      ++counts_[static_cast<std::size_t>(cell) * kK + point_ids_[i]];
+      ++counts[static_cast<std::size_t>(cell) * kK + ids[i]];
     } else {
-      ++stats_.outside_grid;
+      ++outside;
     }
-    point_cell_[i] = cell;
     if (std::fabs(xs[i]) <= ego_hl && std::fabs(ys[i]) <= ego_hw) continue;  // the ego's own body
-    const std::size_t b = std::min(static_cast<std::size_t>(geo_.azimuth[i] * bin_scale), bin_occ_.size() - 1);
-    const float r = geo_.range[i];
-    if (ground_[i]) {
-      if (r > bin_end_[b]) bin_end_[b] = r;
+    const std::size_t b = std::min(static_cast<std::size_t>(az[i] * bin_scale), last_bin);
+    const float r = rg[i];
+    if (gnd[i]) {
+      bin_end[b] = r > bin_end[b] ? r : bin_end[b];
+      if (cell >= 0) ground_pts_.push_back({static_cast<std::uint32_t>(cell), static_cast<std::uint32_t>(b), r});
     } else {
-      if (r < bin_occ_[b]) bin_occ_[b] = r;
-      if (cell >= 0) occ_[static_cast<std::size_t>(cell)] = 1;
+      bin_occ[b] = r < bin_occ[b] ? r : bin_occ[b];
+      if (cell >= 0) occ[cell] = 1;
     }
   }
   stats_.ground = ground_count;
+  stats_.above_limit = above;
+  stats_.outside_grid = outside;
 
-  // 4. Free space: one 2-D ray per azimuth bin, then ground returns' own cells.
+  // 4. Free space: one 2-D ray per azimuth bin, then ground returns' own cells (up to
+  //    and including their cell, when before the first occupied range of their bin).
   castRays();
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t cell = point_cell_[i];
-    if (cell < 0 || !ground_[i] || occ_[static_cast<std::size_t>(cell)]) continue;
-    const std::size_t b = std::min(static_cast<std::size_t>(geo_.azimuth[i] * bin_scale), bin_occ_.size() - 1);
-    if (geo_.range[i] < bin_occ_[b]) free_[static_cast<std::size_t>(cell)] = 1;
+  for (const GroundPoint& g : ground_pts_) {
+    if (!occ[g.cell] && g.range < bin_occ[g.bin]) free_[g.cell] = 1;
   }
 
   // 5. Measurement masses: one measurement per cell.

@@ -70,7 +70,11 @@ class GridBuilder {
   SweepGeometry geo_;
   std::vector<std::uint8_t> ground_, point_ids_, occ_, free_, ego_cells_mask_;
   std::vector<std::size_t> ego_cells_;
-  std::vector<std::int32_t> point_cell_;
+  struct GroundPoint {
+    std::uint32_t cell, bin;
+    float range;
+  };
+  std::vector<GroundPoint> ground_pts_;
   std::vector<float> bin_occ_, bin_end_;
   std::vector<std::uint32_t> counts_;
   core::EvidentialGrid meas_, posterior_, shifted_;

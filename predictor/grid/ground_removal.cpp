@@ -46,15 +46,24 @@ class RegionGrowing final : public GroundRemover {
     const float inv_rw = static_cast<float>(1.0 / cfg_.ring_width);
     const int last_s = sectors_ - 1, last_k = rings_ - 1;
     const float* zs = cloud.z.data();
-    // 1. Lowest return per polar cell (sector-major: a radial walk is contiguous).
+    // 1. Lowest and highest return per polar cell (sector-major: a radial walk is
+    //    contiguous). Points beyond max_range do not shape the grid (flagged by the
+    //    top bit of their cell index) and are judged against their sector's last ring.
+    constexpr std::uint32_t kFar = 0x80000000u;
+    const float max_r = static_cast<float>(rings_) * static_cast<float>(cfg_.ring_width);
     for (std::size_t i = 0; i < n; ++i) {
       if (!geo.valid[i]) continue;
       const int s = std::min(static_cast<int>(geo.azimuth[i] * sector_scale), last_s);
-      const int k = std::min(static_cast<int>(geo.range[i] * inv_rw), last_k);
-      const std::uint32_t c = static_cast<std::uint32_t>(s * rings_ + k);
+      const float r = geo.range[i];
+      if (r >= max_r) {
+        cell_[i] = static_cast<std::uint32_t>(s * rings_ + last_k) | kFar;
+        continue;
+      }
+      const std::uint32_t c = static_cast<std::uint32_t>(s * rings_ + std::min(static_cast<int>(r * inv_rw), last_k));
       cell_[i] = c;
-      if (zs[i] < minz_[c]) minz_[c] = zs[i];
-      if (zs[i] > maxz_[c]) maxz_[c] = zs[i];
+      const float z = zs[i];
+      minz_[c] = z < minz_[c] ? z : minz_[c];
+      maxz_[c] = z > maxz_[c] ? z : maxz_[c];
     }
     // 2. Grow ground outwards ring by ring. Inside the seed radius the reference is the
     //    ego's own ground (z = 0 in the ego frame); beyond, a cell is ground when its
@@ -119,8 +128,9 @@ class RegionGrowing final : public GroundRemover {
     const float tol = static_cast<float>(cfg_.point_tolerance), vtol = static_cast<float>(cfg_.vertical_tolerance);
     for (std::size_t i = 0; i < n; ++i) {
       if (!geo.valid[i]) continue;
-      const std::uint32_t c = cell_[i];
-      ground[i] = zs[i] <= est_[c] + (maxz_[c] - minz_[c] > step ? vtol : tol);
+      const std::uint32_t c = cell_[i] & ~kFar;
+      const bool vertical = !(cell_[i] & kFar) && maxz_[c] - minz_[c] > step;
+      ground[i] = zs[i] <= est_[c] + (vertical ? vtol : tol);
     }
   }
 

@@ -15,14 +15,16 @@ inline constexpr float kTwoPi = 6.28318530717958647692f;
 /// atan2 in [0, 2 pi) with a 7th-order minimax polynomial (max error ~1e-5 rad), a
 /// few times faster than std::atan2; enough for azimuth bins of 0.1 deg and wider.
 inline float fastAzimuth(float y, float x) {
+  // Branch-free (selects only) so the per-point loop vectorises.
   const float ax = std::fabs(x), ay = std::fabs(y);
-  const float mx = ax > ay ? ax : ay, mn = ax > ay ? ay : ax;
-  const float a = mx > 0.f ? mn / mx : 0.f;
+  const bool steep = ay > ax;
+  const float mx = steep ? ay : ax, mn = steep ? ax : ay;
+  const float a = mn / (mx > 0.f ? mx : 1.f);
   const float s = a * a;
   float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
-  if (ay > ax) r = 1.57079632679489662f - r;
-  if (x < 0.f) r = 3.14159265358979324f - r;
-  if (y < 0.f) r = kTwoPi - r;
+  r = steep ? 1.57079632679489662f - r : r;
+  r = x < 0.f ? 3.14159265358979324f - r : r;
+  r = y < 0.f ? kTwoPi - r : r;
   return r >= kTwoPi ? 0.f : r;
 }
 
