@@ -1,0 +1,229 @@
+// model::train and model::predictSplit on small synthetic datasets: resume equals an
+// uninterrupted run, ours trains and freezes its semantic module, bad input refused.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "core/error.hpp"
+#include "io/checkpoint.hpp"
+#include "io/model_yaml.hpp"
+#include "io/predictions.hpp"
+#include "predictor/model/persist.hpp"
+#include "predictor/model/predict_run.hpp"
+#include "predictor/model/trainer.hpp"
+#include "tests/model/synthetic.hpp"
+
+using namespace ogm;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path tmpDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("ogm_test_trainer_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+core::ModelConfig tiny() {
+  auto c = io::loadModelConfig(fs::path(OGM_SOURCE_DIR) / "predictor/configs/tiny.yaml");
+  c.train.val_samples = 2;
+  return c;
+}
+
+model::TrainOptions opts(const fs::path& data, const fs::path& out, model::ModelType t) {
+  model::TrainOptions o;
+  o.data = data;
+  o.out = out;
+  o.type = t;
+  o.cfg = tiny();
+  o.threads = 1;
+  return o;
+}
+
+const fs::path& dataset() {
+  static const fs::path p = [] {
+    const fs::path d = tmpDir("data") / "data.h5";
+    test::writeSyntheticDataset(d, 16, 8, 2, 3);
+    return d;
+  }();
+  return p;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+std::string errorOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const core::Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Trainer, ResumeEqualsUninterruptedRun) {
+  const fs::path a = tmpDir("full"), b = tmpDir("resumed");
+  auto oa = opts(dataset(), a / "m.h5", model::ModelType::kPrednet);
+  const auto ra = model::train(oa);
+  EXPECT_TRUE(ra.finished);
+  EXPECT_EQ(ra.epochs_run, 3);  // 2 stage-1 + 1 stage-2 epochs
+
+  auto ob = opts(dataset(), b / "m.h5", model::ModelType::kPrednet);
+  ob.max_epochs = 1;
+  const auto r1 = model::train(ob);
+  EXPECT_FALSE(r1.finished);
+  EXPECT_EQ(r1.epochs_run, 1);
+  ob.max_epochs = -1;
+  ob.resume = true;
+  const auto r2 = model::train(ob);
+  EXPECT_TRUE(r2.finished);
+  EXPECT_EQ(r2.epochs_run, 2);
+
+  const auto ca = io::readCheckpoint(a / "m.h5"), cb = io::readCheckpoint(b / "m.h5");
+  ASSERT_EQ(ca.params.size(), cb.params.size());
+  for (std::size_t i = 0; i < ca.params.size(); ++i) {
+    EXPECT_EQ(ca.params[i].name, cb.params[i].name);
+    EXPECT_EQ(ca.params[i].data, cb.params[i].data) << ca.params[i].name;  // bit-identical
+  }
+  EXPECT_EQ(ca.header.at("training").at("val_loss"), cb.header.at("training").at("val_loss"));
+  // The JSON log has one entry per epoch, continued across the resume.
+  std::ifstream lf(b / "m.log.json");
+  const auto log = nlohmann::json::parse(lf);
+  EXPECT_EQ(log.at("epochs").size(), 3u);
+  EXPECT_EQ(log.at("epochs")[2].at("stage"), 2);
+}
+
+TEST(Trainer, OursTrainsSemanticFirstAndKeepsItFrozen) {
+  const fs::path d = tmpDir("ours");
+  const auto r = model::train(opts(dataset(), d / "ours.h5", model::ModelType::kOurs));
+  ASSERT_TRUE(r.finished);
+  ASSERT_TRUE(fs::exists(d / "ours.semantic.h5"));
+  const auto sem = io::readCheckpoint(d / "ours.semantic.h5");
+  const auto ours = io::readCheckpoint(d / "ours.h5");
+  EXPECT_EQ(ours.header.at("model_type"), "ours");
+  EXPECT_EQ(ours.header.at("semantic_module").at("hash").get<std::string>().size(), 64u);
+  std::size_t matched = 0;
+  for (const auto& p : ours.params) {
+    if (p.name.rfind("semantic.", 0) != 0) continue;
+    for (const auto& q : sem.params)
+      if (q.name == p.name) {
+        EXPECT_EQ(p.data, q.data) << p.name;  // bit-identical after occupancy training
+        ++matched;
+      }
+  }
+  EXPECT_EQ(matched, sem.params.size());
+  // predict writes both pred_eogm and pred_smgm with the hashes.
+  model::PredictOptions po;
+  po.model = d / "ours.h5";
+  po.data = dataset();
+  po.out = d / "pred.h5";
+  po.threads = 1;
+  const auto pr = model::predictSplit(po);
+  EXPECT_EQ(pr.samples, 3u);
+  io::PredictionReader rd(po.out);
+  EXPECT_EQ(rd.size(), 3u);
+  EXPECT_EQ(rd.info().num_classes, 12);
+  EXPECT_EQ(rd.info().split, "test");
+  EXPECT_EQ(rd.info().checkpoint_hash.size(), 64u);
+  EXPECT_EQ(rd.info().source_data_hash, io::datasetContentHash(dataset()));
+  EXPECT_EQ(rd.eogm(0).size(), 15u * 2 * 16 * 16);
+  EXPECT_EQ(rd.smgm(2).size(), 15u * 12 * 16 * 16);
+  EXPECT_EQ(rd.latencyMs().size(), 3u);
+  // --semantic reuses a trained module.
+  auto o2 = opts(dataset(), d / "ours2.h5", model::ModelType::kOurs);
+  o2.semantic_ckpt = d / "ours.semantic.h5";
+  o2.cfg.train.stage1.epochs = 1;
+  o2.cfg.train.stage2.epochs = 0;
+  ASSERT_TRUE(model::train(o2).finished);
+  EXPECT_FALSE(fs::exists(d / "ours2.semantic.h5"));
+}
+
+TEST(Trainer, DoubleProngTrainsAndPredicts) {
+  const fs::path d = tmpDir("dp");
+  auto o = opts(dataset(), d / "dp.h5", model::ModelType::kDoubleProng);
+  o.cfg.train.stage1.epochs = 1;
+  ASSERT_TRUE(model::train(o).finished);
+  model::PredictOptions po;
+  po.model = d / "dp.h5";
+  po.data = dataset();
+  po.out = d / "pred.h5";
+  po.split = "val";
+  po.threads = 1;
+  EXPECT_EQ(model::predictSplit(po).samples, 2u);
+  EXPECT_EQ(io::PredictionReader(po.out).info().num_classes, 0);
+}
+
+TEST(Trainer, BadInputIsRefusedWithoutTouchingCheckpoints) {
+  const fs::path d = tmpDir("bad");
+  // A checkpoint that must survive every failed run byte for byte.
+  const fs::path out = d / "keep.h5";
+  auto good = opts(dataset(), out, model::ModelType::kPrednet);
+  good.cfg.train.stage1.epochs = 1;
+  good.cfg.train.stage2.epochs = 0;
+  ASSERT_TRUE(model::train(good).finished);
+  const std::string before = slurp(out);
+
+  // Missing split.
+  const fs::path noval = d / "noval.h5";
+  test::writeSyntheticDataset(noval, 16, 4, 0, 2);
+  auto o = opts(noval, out, model::ModelType::kPrednet);
+  EXPECT_NE(errorOf([&] { model::train(o); }).find("split 'val' is missing or empty"), std::string::npos);
+
+  // NaNs: refused with the sample index.
+  const fs::path nan = d / "nan.h5";
+  {
+    io::DatasetAttributes a;
+    a.grid = core::GridSpec{16, 16, 0.33};
+    a.max_agents = 4;
+    io::DatasetWriter w(nan, a);
+    auto b = test::syntheticBatch(6, 16, 3);
+    b.eogm[3 * 20 * 2 * 256 + 2 * 2 * 256 + 17] = std::nanf("");  // sample 3, frame 2
+    w.append(io::Split::kTrain, b);
+    w.append(io::Split::kVal, test::syntheticBatch(2, 16, 4));
+    w.close();
+  }
+  o = opts(nan, out, model::ModelType::kPrednet);
+  const std::string m = errorOf([&] { model::train(o); });
+  EXPECT_NE(m.find("sample 3 frame 2"), std::string::npos) << m;
+  EXPECT_NE(m.find("non-finite"), std::string::npos) << m;
+
+  // Grid the model cannot pool (3 layers need sides divisible by 4).
+  const fs::path odd = d / "odd.h5";
+  test::writeSyntheticDataset(odd, 18, 4, 2, 2);
+  o = opts(odd, out, model::ModelType::kPrednet);
+  EXPECT_NE(errorOf([&] { model::train(o); }).find("divisible by 2^(layers-1)"), std::string::npos);
+  EXPECT_EQ(slurp(out), before);
+
+  // predict: checkpoint and data of different grid sizes; a missing split name.
+  const fs::path big = d / "big.h5";
+  test::writeSyntheticDataset(big, 32, 2, 2, 2);
+  model::PredictOptions po;
+  po.model = out;
+  po.data = big;
+  po.out = d / "pred.h5";
+  po.threads = 1;
+  EXPECT_NE(errorOf([&] { model::predictSplit(po); }).find("grid size differs"), std::string::npos);
+  po.data = dataset();
+  po.split = "bogus";
+  EXPECT_FALSE(errorOf([&] { model::predictSplit(po); }).empty());
+  EXPECT_FALSE(fs::exists(po.out));
+
+  // A checkpoint of another type, and a truncated one.
+  EXPECT_NE(errorOf([&] { model::loadModel(out, model::ModelType::kOurs); }).find("holds a 'prednet' model"),
+            std::string::npos);
+  const fs::path trunc = d / "trunc.h5";
+  {
+    std::ofstream f(trunc, std::ios::binary);
+    f << before.substr(0, before.size() / 2);
+  }
+  const std::string t = errorOf([&] { model::loadModel(trunc); });
+  EXPECT_NE(t.find(trunc.string()), std::string::npos) << t;
+  EXPECT_FALSE(t.empty());
+  EXPECT_EQ(slurp(out), before);
+}
