@@ -1,9 +1,10 @@
 // Embree back end of lidar::World and lidar::Lidar (the only translation unit that
 // includes Embree). Static world: one triangle geometry in its own scene, built once at
-// high quality; agents: one triangle geometry per frame in a dynamic scene at low quality
-// (two time steps when motion distortion is on: Embree motion blur); both are instanced
-// into a top-level scene. Sweeps trace 16-ray packets (4 columns x 4 rings) ordered by
-// azimuth column, TBB-parallel over blocks of columns.
+// high quality. Agents: one prototype mesh per (shape, size), built once; each frame every
+// agent is an instance of its prototype at its box pose (two time steps when motion
+// distortion is on: Embree motion blur), and only the top-level BVH over the static
+// instance and the agent instances is rebuilt, at low quality. Sweeps trace 16-ray packets (4 columns x 4 rings)
+// ordered by azimuth column, TBB-parallel over blocks of columns.
 #include "lidar/lidar.hpp"
 
 #include <embree3/rtcore.h>
@@ -63,7 +64,7 @@ struct ErrorSink {
   }
 };
 
-constexpr unsigned kStaticInst = 0, kAgentInst = 1;
+constexpr unsigned kStaticInst = 0;  // top-scene geometry id of the static world; agents follow
 
 double nowMs() {
   using namespace std::chrono;
@@ -85,20 +86,32 @@ Pose3 lerp(const Pose3& a, const Pose3& b, double s) {
 // World
 // =====================================================================================
 
+/// One low-poly agent mesh (by shape and size) in its own scene, built once and
+/// instanced by every agent of that shape and size.
+struct Prototype {
+  ScenePtr scene;
+  GeometryPtr geom;
+  std::size_t triangles = 0;
+};
+
 struct World::Impl {
   ErrorSink errors;
   DevicePtr device;
-  ScenePtr static_scene, agent_scene, top;
-  GeometryPtr static_geom, agent_geom, static_inst, agent_inst;
+  // Top scene: geometry 0 = instance of the static scene, 1..N = one instance per agent.
+  ScenePtr static_scene, top;
+  GeometryPtr static_geom, static_inst;
   std::optional<tbb::task_arena> arena;
-  Mesh static_mesh;  // labels/instances per primitive are read during tracing
+  Mesh static_mesh;  // labels per primitive are read during tracing
   WorldMeshStats stats;
-  std::vector<std::uint16_t> agent_label;
-  std::vector<std::uint32_t> agent_instance;
+  std::map<std::array<std::int64_t, 4>, Prototype> prototypes;
+  std::vector<GeometryPtr> pool;  // agent instances, attached as geometry i + 1
+  std::vector<char> pool_enabled;
+  std::vector<std::uint16_t> agent_label;     // per top-scene geometry id - 1
+  std::vector<std::uint32_t> agent_instance;  // per top-scene geometry id - 1
+  std::size_t agent_triangles = 0;
   std::map<std::uint32_t, std::string> instances;
   std::map<std::string, std::uint32_t> assigned;  // SUMO id -> id for agents without one
   std::uint32_t next_free = 1;
-  bool agents_enabled = false;
 
   template <typename F>
   void run(F&& f) {
@@ -123,65 +136,88 @@ struct World::Impl {
     return id;
   }
 
+  const Prototype& prototype(const core::Agent& a) {
+    const std::array<std::int64_t, 4> key = {static_cast<std::int64_t>(a.shape), std::llround(a.length * 1000.0),
+                                             std::llround(a.width * 1000.0), std::llround(a.height * 1000.0)};
+    auto it = prototypes.find(key);
+    if (it != prototypes.end()) return it->second;
+    const Mesh m = agentLocalMesh(a.shape, a.length, a.width, a.height, a.shape, 0);
+    Prototype p;
+    p.scene.reset(rtcNewScene(device.get()));
+    rtcSetSceneBuildQuality(p.scene.get(), RTC_BUILD_QUALITY_HIGH);
+    p.geom.reset(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(p.geom.get(), RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                          3 * sizeof(float), m.vertices.size()));
+    if (v) std::memcpy(v, m.vertices.data(), m.vertices.size() * 3 * sizeof(float));
+    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(p.geom.get(), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                               3 * sizeof(unsigned), m.triangles.size()));
+    if (idx) std::memcpy(idx, m.triangles.data(), m.triangles.size() * 3 * sizeof(unsigned));
+    rtcCommitGeometry(p.geom.get());
+    rtcAttachGeometryByID(p.scene.get(), p.geom.get(), 0);
+    rtcCommitScene(p.scene.get());
+    p.triangles = m.triangles.size();
+    return prototypes.emplace(key, std::move(p)).first->second;
+  }
+
+  static void transform(const core::Agent& a, float out[12]) {
+    const float c = static_cast<float>(std::cos(a.yaw)), s = static_cast<float>(std::sin(a.yaw));
+    const float m[12] = {
+        c, s, 0, -s, c, 0, 0, 0, 1, static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z)};
+    std::memcpy(out, m, sizeof(m));
+  }
+
+  // Agents: every agent is an instance of its prototype with its box pose (two poses,
+  // t - 1 and t, when motion-blurred); the top-level BVH over them is rebuilt each frame
+  // at low quality, the static world's BVH never.
   void setAgents(const core::WorldState& cur, const core::WorldState* prev, bool skip_ego) {
     std::map<std::string, const core::Agent*> before;
     if (prev) {
       for (const auto& a : prev->agents) before.emplace(a.id, &a);
     }
-    std::vector<Eigen::Vector3f> v0, v1, tmp;
-    std::vector<std::array<std::uint32_t, 3>> tris;
     agent_label.clear();
     agent_instance.clear();
-    for (const auto& a : cur.agents) {
-      if (a.is_ego && skip_ego) continue;
-      const std::uint32_t inst = instanceOf(a);
-      const Mesh local = agentLocalMesh(a.shape, a.length, a.width, a.height, agentLabel(a), inst);
-      const auto base = static_cast<std::uint32_t>(v1.size());
-      placeVertices(local, a.x, a.y, a.z, a.yaw, tmp);
-      v1.insert(v1.end(), tmp.begin(), tmp.end());
-      if (prev) {
-        const auto it = before.find(a.id);
-        const core::Agent& p = it != before.end() ? *it->second : a;
-        placeVertices(local, p.x, p.y, p.z, p.yaw, tmp);
-        v0.insert(v0.end(), tmp.begin(), tmp.end());
-      }
-      for (const auto& t : local.triangles) tris.push_back({t[0] + base, t[1] + base, t[2] + base});
-      agent_label.insert(agent_label.end(), local.label.begin(), local.label.end());
-      agent_instance.insert(agent_instance.end(), local.instance.begin(), local.instance.end());
-    }
+    agent_triangles = 0;
     run([&] {
-      if (agent_geom) {
-        rtcDetachGeometry(agent_scene.get(), 0);
-        agent_geom.reset();
-      }
-      if (!tris.empty()) {
-        agent_geom.reset(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_TRIANGLE));
-        const unsigned steps = prev ? 2u : 1u;
-        rtcSetGeometryTimeStepCount(agent_geom.get(), steps);
-        for (unsigned s = 0; s < steps; ++s) {
-          const auto& src = (steps == 2 && s == 0) ? v0 : v1;
-          auto* dst = static_cast<float*>(rtcSetNewGeometryBuffer(agent_geom.get(), RTC_BUFFER_TYPE_VERTEX, s,
-                                                                  RTC_FORMAT_FLOAT3, 3 * sizeof(float), src.size()));
-          if (dst) std::memcpy(dst, src.data(), src.size() * 3 * sizeof(float));
+      std::size_t n = 0;
+      for (const auto& a : cur.agents) {
+        if (a.is_ego && skip_ego) continue;
+        const Prototype& proto = prototype(a);
+        if (n == pool.size()) {
+          pool.emplace_back(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_INSTANCE));
+          pool_enabled.push_back(1);
+          rtcAttachGeometryByID(top.get(), pool.back().get(), static_cast<unsigned>(n + 1));
         }
-        auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-            agent_geom.get(), RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), tris.size()));
-        if (idx) std::memcpy(idx, tris.data(), tris.size() * 3 * sizeof(unsigned));
-        rtcSetGeometryBuildQuality(agent_geom.get(), RTC_BUILD_QUALITY_LOW);
-        rtcCommitGeometry(agent_geom.get());
-        rtcAttachGeometryByID(agent_scene.get(), agent_geom.get(), 0);
-      }
-      rtcCommitScene(agent_scene.get());
-      const bool enable = !tris.empty();
-      if (enable != agents_enabled) {
-        if (enable) {
-          rtcEnableGeometry(agent_inst.get());
+        RTCGeometry g = pool[n].get();
+        rtcSetGeometryInstancedScene(g, proto.scene.get());
+        float t1[12];
+        transform(a, t1);
+        if (prev) {
+          const auto it = before.find(a.id);
+          float t0[12];
+          transform(it != before.end() ? *it->second : a, t0);
+          rtcSetGeometryTimeStepCount(g, 2);
+          rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, t0);
+          rtcSetGeometryTransform(g, 1, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, t1);
         } else {
-          rtcDisableGeometry(agent_inst.get());
+          rtcSetGeometryTimeStepCount(g, 1);
+          rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, t1);
         }
-        agents_enabled = enable;
+        rtcCommitGeometry(g);
+        if (!pool_enabled[n]) {
+          rtcEnableGeometry(g);
+          pool_enabled[n] = 1;
+        }
+        agent_label.push_back(static_cast<std::uint16_t>(agentLabel(a)));
+        agent_instance.push_back(instanceOf(a));
+        agent_triangles += proto.triangles;
+        ++n;
       }
-      rtcCommitGeometry(agent_inst.get());
+      for (std::size_t i = n; i < pool.size(); ++i) {
+        if (pool_enabled[i]) {
+          rtcDisableGeometry(pool[i].get());
+          pool_enabled[i] = 0;
+        }
+      }
       rtcCommitScene(top.get());
     });
     errors.check("lidar::World::setAgents(...)");
@@ -194,9 +230,10 @@ World::World(const core::RoadGeometry& road, std::uint64_t seed, const WorldMesh
   if (threads > 0) I.arena.emplace(threads);
   I.static_mesh = buildStaticMesh(road, seed, opt, &I.stats);
   I.device.reset(rtcNewDevice(nullptr));
-  if (!I.device)
+  if (!I.device) {
     throw core::Error("lidar::World : cannot create an Embree device (error " +
                       std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+  }
   rtcSetDeviceErrorFunction(I.device.get(), &ErrorSink::callback, &I.errors);
   I.run([&] {
     I.static_scene.reset(rtcNewScene(I.device.get()));
@@ -216,23 +253,15 @@ World::World(const core::RoadGeometry& road, std::uint64_t seed, const WorldMesh
     }
     rtcCommitScene(I.static_scene.get());
 
-    I.agent_scene.reset(rtcNewScene(I.device.get()));
-    rtcSetSceneFlags(I.agent_scene.get(), RTC_SCENE_FLAG_DYNAMIC);
-    rtcSetSceneBuildQuality(I.agent_scene.get(), RTC_BUILD_QUALITY_LOW);
-    rtcCommitScene(I.agent_scene.get());
-
     I.top.reset(rtcNewScene(I.device.get()));
     rtcSetSceneFlags(I.top.get(), RTC_SCENE_FLAG_DYNAMIC);
+    rtcSetSceneBuildQuality(I.top.get(), RTC_BUILD_QUALITY_LOW);
     const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
-    for (auto [ptr, scene, id] : {std::tuple{&I.static_inst, I.static_scene.get(), kStaticInst},
-                                  std::tuple{&I.agent_inst, I.agent_scene.get(), kAgentInst}}) {
-      ptr->reset(rtcNewGeometry(I.device.get(), RTC_GEOMETRY_TYPE_INSTANCE));
-      rtcSetGeometryInstancedScene(ptr->get(), scene);
-      rtcSetGeometryTransform(ptr->get(), 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
-      rtcCommitGeometry(ptr->get());
-      rtcAttachGeometryByID(I.top.get(), ptr->get(), id);
-    }
-    rtcDisableGeometry(I.agent_inst.get());
+    I.static_inst.reset(rtcNewGeometry(I.device.get(), RTC_GEOMETRY_TYPE_INSTANCE));
+    rtcSetGeometryInstancedScene(I.static_inst.get(), I.static_scene.get());
+    rtcSetGeometryTransform(I.static_inst.get(), 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+    rtcCommitGeometry(I.static_inst.get());
+    rtcAttachGeometryByID(I.top.get(), I.static_inst.get(), kStaticInst);
     rtcCommitScene(I.top.get());
   });
   I.errors.check("lidar::World(...)");
@@ -270,8 +299,8 @@ World::Hit World::castRay(const Eigen::Vector3f& o, const Eigen::Vector3f& d, fl
   if (rh.hit.instID[0] == kStaticInst) {
     h.label = static_cast<FineClass>(impl_->static_mesh.label[rh.hit.primID]);
   } else {
-    h.label = static_cast<FineClass>(impl_->agent_label[rh.hit.primID]);
-    h.instance = impl_->agent_instance[rh.hit.primID];
+    h.label = static_cast<FineClass>(impl_->agent_label[rh.hit.instID[0] - 1]);
+    h.instance = impl_->agent_instance[rh.hit.instID[0] - 1];
   }
   h.normal = Eigen::Vector3f(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
   return h;
@@ -279,7 +308,7 @@ World::Hit World::castRay(const Eigen::Vector3f& o, const Eigen::Vector3f& d, fl
 
 const WorldMeshStats& World::stats() const { return impl_->stats; }
 std::size_t World::staticTriangles() const { return impl_->static_mesh.triangles.size(); }
-std::size_t World::agentTriangles() const { return impl_->agent_label.size(); }
+std::size_t World::agentTriangles() const { return impl_->agent_triangles; }
 const std::map<std::uint32_t, std::string>& World::instances() const { return impl_->instances; }
 
 // =====================================================================================
@@ -363,19 +392,21 @@ std::vector<Staged>& staging() {
   return v;
 }
 
-/// One block's compacted output (SoA).
+/// A return that survived range, drop-out and noise, waiting to be written out.
+struct Return {
+  float t;     ///< range [m]
+  float cosi;  ///< cos(incidence)
+  std::uint32_t instance;
+  std::uint16_t label;
+  std::uint16_t ring;
+  std::uint16_t column;
+};
+
+/// One block's returns, in column-then-ring order.
 struct BlockOut {
-  std::vector<float> x, y, z, intensity, range, time_offset;
-  std::vector<std::uint16_t> label, ring, column;
-  std::vector<std::uint32_t> instance;
+  std::vector<Return> hits;
   std::size_t n = 0;
-  void reserve(std::size_t cap) {
-    for (auto* v : {&x, &y, &z, &intensity, &range, &time_offset}) v->resize(cap);
-    label.resize(cap);
-    ring.resize(cap);
-    column.resize(cap);
-    instance.resize(cap);
-  }
+  void reserve(std::size_t cap) { hits.resize(cap); }
 };
 
 Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
@@ -519,8 +550,8 @@ struct Lidar::Impl {
             h.label = slabel[rh.hit.primID[k]];
             h.instance = 0;
           } else {
-            h.label = alabel[rh.hit.primID[k]];
-            h.instance = ainst[rh.hit.primID[k]];
+            h.label = alabel[rh.hit.instID[0][k] - 1];
+            h.instance = ainst[rh.hit.instID[0][k] - 1];
           }
           h.cosi = 1.0f;
           if (inten || graze) {
@@ -533,8 +564,6 @@ struct Lidar::Impl {
       }
       for (int gc = 0; gc < gcols; ++gc) {
         const int c = cb + gc;
-        const ColumnState& s = columns[static_cast<std::size_t>(c)];
-        const float cac = ca[static_cast<std::size_t>(c)], sac = sa[static_cast<std::size_t>(c)];
         for (int r = 0; r < beams; ++r) {
           const Staged& h = st[static_cast<std::size_t>(gc * beams + r)];
           float t = h.t;
@@ -557,18 +586,7 @@ struct Lidar::Impl {
               if (t < min_r || t > max_r) continue;
             }
           }
-          const float cer = ce[static_cast<std::size_t>(r)];
-          const float vx = t * cer * cac, vy = t * cer * sac, vz = t * se[static_cast<std::size_t>(r)];
-          out.x[n] = s.A[0] * vx + s.A[1] * vy + s.A[2] * vz + s.b[0];
-          out.y[n] = s.A[3] * vx + s.A[4] * vy + s.A[5] * vz + s.b[1];
-          out.z[n] = s.A[6] * vx + s.A[7] * vy + s.A[8] * vz + s.b[2];
-          out.intensity[n] = inten ? std::min(1.0f, refl[h.label] * cosi) : 0.0f;
-          out.range[n] = t;
-          out.time_offset[n] = s.dt;
-          out.label[n] = h.label;
-          out.ring[n] = static_cast<std::uint16_t>(r);
-          out.column[n] = static_cast<std::uint16_t>(c);
-          out.instance[n] = h.instance;
+          out.hits[n] = {t, cosi, h.instance, h.label, static_cast<std::uint16_t>(r), static_cast<std::uint16_t>(c)};
           ++n;
         }
       }
@@ -576,7 +594,42 @@ struct Lidar::Impl {
     out.n = n;
   }
 
-  core::LabeledCloud sweep(const core::WorldState& prev, const core::WorldState& cur) {
+  /// Write one block's returns into the cloud at `o`: ego-frame point, intensity, labels.
+  void writeBlock(const BlockOut& B, std::size_t o, core::LabeledCloud& cloud) const {
+    const bool inten = sensor.config().intensity_model;
+    const auto& ce = sensor.cosElevation();
+    const auto& se = sensor.sinElevation();
+    const auto& ca = sensor.cosAzimuth();
+    const auto& sa = sensor.sinAzimuth();
+    float* X = cloud.x.data() + o;
+    float* Y = cloud.y.data() + o;
+    float* Z = cloud.z.data() + o;
+    float* I = cloud.intensity.data() + o;
+    float* R = cloud.range.data() + o;
+    float* T = cloud.time_offset.data() + o;
+    std::uint16_t* L = cloud.label.data() + o;
+    std::uint16_t* G = cloud.ring.data() + o;
+    std::uint16_t* C = cloud.column.data() + o;
+    std::uint32_t* N = cloud.instance.data() + o;
+    for (std::size_t i = 0; i < B.n; ++i) {
+      const Return& h = B.hits[i];
+      const ColumnState& s = columns[h.column];
+      const float tc = h.t * ce[h.ring];
+      const float vx = tc * ca[h.column], vy = tc * sa[h.column], vz = h.t * se[h.ring];
+      X[i] = s.A[0] * vx + s.A[1] * vy + s.A[2] * vz + s.b[0];
+      Y[i] = s.A[3] * vx + s.A[4] * vy + s.A[5] * vz + s.b[1];
+      Z[i] = s.A[6] * vx + s.A[7] * vy + s.A[8] * vz + s.b[2];
+      I[i] = inten ? std::min(1.0f, refl[h.label] * h.cosi) : 0.0f;
+      R[i] = h.t;
+      T[i] = s.dt;
+      L[i] = h.label;
+      G[i] = h.ring;
+      C[i] = h.column;
+      N[i] = h.instance;
+    }
+  }
+
+  void sweep(const core::WorldState& prev, const core::WorldState& cur, core::LabeledCloud& cloud) {
     const double t0 = nowMs();
     prepare(prev, cur);
     const double t1 = nowMs();
@@ -584,7 +637,6 @@ struct Lidar::Impl {
         hashKeys(seed, static_cast<std::uint64_t>(static_cast<std::int64_t>(cur.step)), 0x11DA5);
     const int ncols = sensor.columns();
     const int nb = static_cast<int>(blocks.size());
-    core::LabeledCloud cloud;
     cloud.timestamp = cur.time;
     W().run([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, nb, 1), [&](const tbb::blocked_range<int>& rg) {
@@ -596,30 +648,16 @@ struct Lidar::Impl {
       std::vector<std::size_t> off(blocks.size() + 1, 0);
       for (std::size_t b = 0; b < blocks.size(); ++b) off[b + 1] = off[b] + blocks[b].n;
       const std::size_t total = off.back();
+      // Reused buffers keep their contents: only growth is zero-filled.
       for (auto* v : {&cloud.x, &cloud.y, &cloud.z, &cloud.intensity, &cloud.range, &cloud.time_offset})
         v->resize(total);
       cloud.label.resize(total);
       cloud.ring.resize(total);
       cloud.column.resize(total);
       cloud.instance.resize(total);
-      tbb::parallel_for(tbb::blocked_range<int>(0, nb, 4), [&](const tbb::blocked_range<int>& rg) {
-        for (int bi = rg.begin(); bi < rg.end(); ++bi) {
-          const auto& B = blocks[static_cast<std::size_t>(bi)];
-          const std::size_t o = off[static_cast<std::size_t>(bi)], m = B.n;
-          auto cp = [&](auto& dst, const auto& src) {
-            std::copy_n(src.begin(), m, dst.begin() + static_cast<std::ptrdiff_t>(o));
-          };
-          cp(cloud.x, B.x);
-          cp(cloud.y, B.y);
-          cp(cloud.z, B.z);
-          cp(cloud.intensity, B.intensity);
-          cp(cloud.range, B.range);
-          cp(cloud.time_offset, B.time_offset);
-          cp(cloud.label, B.label);
-          cp(cloud.ring, B.ring);
-          cp(cloud.column, B.column);
-          cp(cloud.instance, B.instance);
-        }
+      tbb::parallel_for(tbb::blocked_range<int>(0, nb, 2), [&](const tbb::blocked_range<int>& rg) {
+        for (int b = rg.begin(); b < rg.end(); ++b)
+          writeBlock(blocks[static_cast<std::size_t>(b)], off[static_cast<std::size_t>(b)], cloud);
       });
     });
     const double t2 = nowMs();
@@ -628,7 +666,6 @@ struct Lidar::Impl {
     stats.total_ms = t2 - t0;
     stats.rays = static_cast<std::size_t>(sensor.rays());
     stats.points = cloud.size();
-    return cloud;
   }
 
   std::size_t traceBare() {
@@ -701,7 +738,12 @@ Lidar::Lidar(Lidar&&) noexcept = default;
 Lidar& Lidar::operator=(Lidar&&) noexcept = default;
 
 core::LabeledCloud Lidar::sweep(const core::WorldState& prev, const core::WorldState& cur) {
-  return impl_->sweep(prev, cur);
+  core::LabeledCloud c;
+  impl_->sweep(prev, cur, c);
+  return c;
+}
+void Lidar::sweep(const core::WorldState& prev, const core::WorldState& cur, core::LabeledCloud& out) {
+  impl_->sweep(prev, cur, out);
 }
 std::size_t Lidar::traceBare() { return impl_->traceBare(); }
 const Sensor& Lidar::sensor() const { return impl_->sensor; }

@@ -50,6 +50,8 @@ class Lidar {
   /// the thread count. Throws core::Error if `cur` has no ego.
   core::LabeledCloud sweep(const core::WorldState& prev, const core::WorldState& cur);
   core::LabeledCloud sweep(const core::WorldState& cur) { return sweep(cur, cur); }
+  /// The same, into `out` (its buffers are reused: no allocation once warm).
+  void sweep(const core::WorldState& prev, const core::WorldState& cur, core::LabeledCloud& out);
 
   /// Benchmark floor: the same rays as the last sweep (same origins, directions, scene,
   /// packets), traced with bare rtcIntersect16 calls and only counted. Call after sweep().

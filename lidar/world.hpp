@@ -1,7 +1,8 @@
 #pragma once
 // The ray-traced world: the static mesh (built once from the road network at high BVH
-// quality) and the agents (one mesh per frame, low quality, optionally motion-blurred
-// between two simulation steps). Embree stays behind the pimpl.
+// quality) and the agents (low-poly prototypes per shape and size, instanced at each
+// agent's box pose every frame under a top-level BVH rebuilt at low quality, optionally
+// motion-blurred between two simulation steps). Embree stays behind the pimpl.
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>

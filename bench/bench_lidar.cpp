@@ -1,0 +1,227 @@
+// LiDAR hot path: the full waymo-top sweep (agent update + rays + labels + output) in the
+// densest bundled scenario, against a bare Embree loop over the same rays and scene in
+// the same program (plain 16-ray packets, no labels, no noise, no output). 2 threads.
+//
+//   build/bin/bench_lidar --benchmark_format=json [--world=synthetic]
+//
+// The scenario comes from pipeline::ScenarioRunner (scenarios/urban_grid.yaml); if SUMO
+// cannot run it, or with --world=synthetic, a dense hand-built grid is used instead and
+// the JSON context says so ("world"). "Time" is wall time per sweep; "CPU" is the CPU
+// time of the whole process (both threads) per sweep, the robust figure on a shared box.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config/sensor.hpp"
+#include "lidar/lidar.hpp"
+#include "pipeline/scenario_run.hpp"
+
+namespace {
+
+using namespace ogm;
+constexpr int kThreads = 2;
+constexpr int kFrames = 6;  // consecutive states cycled through (real agent updates)
+
+struct Scene {
+  std::string world;
+  core::RoadGeometry road;
+  std::vector<core::WorldState> states;
+};
+
+/// A dense hand-built town: a 5 x 5 grid of two-lane streets with sidewalks, 100 m
+/// blocks, 250 cars and pedestrians near the ego.
+Scene synthetic() {
+  Scene s;
+  s.world = "synthetic 5x5 grid (hand-built), 250 agents";
+  auto lane = [&](const std::string& id, const std::string& edge, core::LaneKind k, Eigen::Vector3d a,
+                  Eigen::Vector3d b, double w) {
+    core::Lane l;
+    l.id = id;
+    l.edge_id = edge;
+    l.kind = k;
+    l.width = w;
+    l.centre = {a, b};
+    s.road.lanes.push_back(l);
+  };
+  for (int i = -2; i <= 2; ++i) {
+    const double c = 100.0 * i;
+    for (int d = 0; d < 2; ++d) {  // d = 0: street along x at y = c; 1: along y at x = c
+      auto P = [&](double along, double off) {
+        return d == 0 ? Eigen::Vector3d(along, c + off, 0) : Eigen::Vector3d(c + off, along, 0);
+      };
+      const std::string e = (d ? "v" : "h") + std::to_string(i + 2);
+      lane(e + "_0", e, core::LaneKind::kSidewalk, P(-250, -4.2), P(250, -4.2), 2.0);
+      lane(e + "_1", e, core::LaneKind::kRoad, P(-250, -1.6), P(250, -1.6), 3.2);
+      lane("-" + e + "_0", "-" + e, core::LaneKind::kSidewalk, P(250, 4.2), P(-250, 4.2), 2.0);
+      lane("-" + e + "_1", "-" + e, core::LaneKind::kRoad, P(250, 1.6), P(-250, 1.6), 3.2);
+    }
+  }
+  s.road.min = {-250, -250};
+  s.road.max = {250, 250};
+  for (int f = 0; f < kFrames; ++f) {
+    core::WorldState w;
+    w.step = f;
+    w.time = 0.1 * f;
+    w.ego_id = "ego";
+    w.ego = {1.0 * f, -1.6, 0.0};
+    core::Agent ego;
+    ego.id = "ego";
+    ego.instance = 1;
+    ego.is_ego = true;
+    ego.x = w.ego.x;
+    ego.y = w.ego.y;
+    w.agents.push_back(ego);
+    for (int k = 0; k < 250; ++k) {
+      core::Agent a;
+      a.id = "a" + std::to_string(k);
+      a.instance = 2 + k;
+      const bool ped = k % 3 == 0;
+      const double lane_y = (k % 2 ? 1.6 : -1.6) + 100.0 * ((k / 2) % 3 - 1);
+      a.x = -70.0 + (k * 37) % 140 + (ped ? 0.15 : 1.0) * f;
+      a.y = ped ? lane_y + (k % 2 ? 2.6 : -2.6) : lane_y;
+      if (ped) {
+        a.shape = core::FineClass::kPedestrian;
+        a.cls = core::AgentClass::kPedestrian;
+        a.length = 0.25;
+        a.width = 0.6;
+        a.height = 1.75;
+      }
+      if (std::hypot(a.x - w.ego.x, a.y - w.ego.y) < 6.0) continue;
+      w.agents.push_back(a);
+    }
+    s.states.push_back(w);
+  }
+  return s;
+}
+
+Scene fromScenario(const std::string& file) {
+  Scene s;
+  pipeline::ScenarioRunner runner(file, pipeline::RunnerOptions{kFrames + 1, "", std::nullopt});
+  s.road = runner.roadGeometry();
+  while (!runner.done()) s.states.push_back(runner.next());
+  std::size_t agents = 0;
+  for (const auto& w : s.states) agents = std::max(agents, w.agents.size());
+  s.world =
+      "scenario " + runner.config().name + " (ego " + runner.egoId() + ", up to " + std::to_string(agents) + " agents)";
+  return s;
+}
+
+bool g_synthetic = false;
+
+Scene& scene() {
+  static Scene s = [] {
+    if (!g_synthetic) {
+      try {
+        return fromScenario(std::string(OGM_SOURCE_DIR) + "/scenarios/urban_grid.yaml");
+      } catch (const std::exception& e) {
+        std::cerr << "bench_lidar: scenario unavailable (" << e.what() << "); using the synthetic world\n";
+      }
+    }
+    return synthetic();
+  }();
+  return s;
+}
+
+lidar::Lidar& lidarFor(bool motion) {
+  static std::unique_ptr<lidar::Lidar> l[2];
+  auto& p = l[motion ? 1 : 0];
+  if (!p) {
+    core::SensorConfig c = core::sensorPreset("waymo-top");
+    c.motion_distortion = motion;
+    lidar::LidarOptions o;
+    o.threads = kThreads;
+    p = std::make_unique<lidar::Lidar>(scene().road, c, 7, o);
+  }
+  return *p;
+}
+
+void report(benchmark::State& st, lidar::Lidar& l, std::size_t points) {
+  st.counters["rays"] = static_cast<double>(l.sensor().rays());
+  st.counters["points"] = static_cast<double>(points);
+  st.counters["static_triangles"] = static_cast<double>(l.world().staticTriangles());
+  st.counters["agent_triangles"] = static_cast<double>(l.world().agentTriangles());
+  st.counters["Mrays_per_s"] =
+      benchmark::Counter(static_cast<double>(l.sensor().rays()) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void sweep(benchmark::State& st, bool motion) {
+  auto& l = lidarFor(motion);
+  const auto& states = scene().states;
+  std::size_t f = 1, points = 0;
+  double update = 0;
+  core::LabeledCloud cloud;  // reused, as a pipeline does
+  for (auto _ : st) {
+    l.sweep(states[f - 1], states[f], cloud);
+    points = cloud.size();
+    update += l.lastStats().update_ms;
+    benchmark::DoNotOptimize(cloud.x.data());
+    f = f + 1 < states.size() ? f + 1 : 1;
+  }
+  report(st, l, points);
+  st.counters["update_ms"] = update / static_cast<double>(st.iterations());
+}
+
+}  // namespace
+
+// The full sweep, motion distortion off (the target: <= 1.3 x bare, < 8 ms on 2 threads).
+static void BM_SweepWaymoTop(benchmark::State& st) { sweep(st, false); }
+BENCHMARK(BM_SweepWaymoTop)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->MinTime(2.0);
+
+// The bare Embree loop over the same rays (origins, directions, packets) and scene.
+static void BM_BareEmbreeWaymoTop(benchmark::State& st) {
+  auto& l = lidarFor(false);
+  const auto& states = scene().states;
+  l.sweep(states[states.size() - 2], states.back());  // scene and rays of one frame
+  std::size_t hits = 0;
+  for (auto _ : st) hits = l.traceBare();
+  report(st, l, hits);
+}
+BENCHMARK(BM_BareEmbreeWaymoTop)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->MinTime(2.0);
+
+// The full sweep with motion distortion on (motion-blurred agents, per-column ego pose).
+static void BM_SweepWaymoTopMotionDistortion(benchmark::State& st) { sweep(st, true); }
+BENCHMARK(BM_SweepWaymoTopMotionDistortion)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->MinTime(2.0);
+
+// The bare loop over the motion-distorted rays and motion-blurred scene.
+static void BM_BareEmbreeWaymoTopMotionDistortion(benchmark::State& st) {
+  auto& l = lidarFor(true);
+  const auto& states = scene().states;
+  l.sweep(states[states.size() - 2], states.back());
+  std::size_t hits = 0;
+  for (auto _ : st) hits = l.traceBare();
+  report(st, l, hits);
+}
+BENCHMARK(BM_BareEmbreeWaymoTopMotionDistortion)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime()
+    ->MinTime(2.0);
+
+int main(int argc, char** argv) {
+  std::vector<char*> args;
+  for (int i = 0; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--world=synthetic") == 0) {
+      g_synthetic = true;
+    } else {
+      args.push_back(argv[i]);
+    }
+  }
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
+  benchmark::AddCustomContext("world", scene().world);
+  benchmark::AddCustomContext("threads", std::to_string(kThreads));
+  benchmark::AddCustomContext("sensor", "waymo-top (64 x 2650 rays)");
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
