@@ -1,6 +1,7 @@
 #include "eval/baselines.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <string>
@@ -29,7 +30,7 @@ std::vector<float> persistenceBaseline(const float* observed, int observed_frame
 }
 
 std::vector<float> constantVelocityBaseline(const float* observed, int observed_frames, int rows, int cols, int steps,
-                                            const core::FlowConfig& fc) {
+                                            const core::OpticalFlowConfig& fc) {
   check("constantVelocityBaseline", observed, observed_frames, rows, cols, steps, 2);
   const std::size_t cells = static_cast<std::size_t>(rows) * cols, frame = 2 * cells;
   const float* prev = observed + (observed_frames - 2) * frame;
@@ -46,8 +47,14 @@ std::vector<float> constantVelocityBaseline(const float* observed, int observed_
   const cv::Mat p_prev = pImage(prev), p_last = pImage(last);
   // Backward flow b: p_last(x) ~ p_prev(x + b(x)); at constant velocity frame t+1 at x is
   // frame t at x + b(x).
+  // Pyramid levels limited so the coarsest level keeps >= 16 cells a side: on small
+  // grids deeper levels smear one object's motion over the whole (static) grid.
+  int levels = std::max(1, fc.levels);
+  for (double side = std::min(rows, cols) * std::pow(fc.pyr_scale, levels - 1); levels > 1 && side < 16.0;
+       side /= fc.pyr_scale)
+    --levels;
   cv::Mat flow;
-  cv::calcOpticalFlowFarneback(p_last, p_prev, flow, fc.pyr_scale, fc.levels, fc.winsize, fc.iterations, fc.poly_n,
+  cv::calcOpticalFlowFarneback(p_last, p_prev, flow, fc.pyr_scale, levels, fc.winsize, fc.iterations, fc.poly_n,
                                fc.poly_sigma, 0);
   cv::Mat map_x(rows, cols, CV_32F), map_y(rows, cols, CV_32F);
   for (int r = 0; r < rows; ++r)

@@ -17,6 +17,6 @@ std::vector<float> persistenceBaseline(const float* observed, int observed_frame
 /// step per predicted step (bilinear, so m(O) + m(E) <= 1 holds; cells arriving from
 /// outside the grid are unknown). Needs observed_frames >= 2.
 std::vector<float> constantVelocityBaseline(const float* observed, int observed_frames, int rows, int cols,
-                                            int steps = 15, const core::FlowConfig& flow = {});
+                                            int steps = 15, const core::OpticalFlowConfig& flow = {});
 
 }  // namespace ogm::eval

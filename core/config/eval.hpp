@@ -25,9 +25,9 @@ struct MetricsConfig {
 
 /// Constant-velocity baseline: OpenCV Farnebaeck dense flow between the last two
 /// observed p(O) grids (cv::calcOpticalFlowFarneback's parameters).
-struct FlowConfig {
+struct OpticalFlowConfig {
   double pyr_scale = 0.5;   ///< image scale between pyramid levels [-]
-  int levels = 3;           ///< pyramid levels
+  int levels = 3;           ///< pyramid levels (fewer when the coarsest would be < 16 cells)
   int winsize = 9;          ///< averaging window [cells]
   int iterations = 3;       ///< per pyramid level
   int poly_n = 5;           ///< pixel neighbourhood for the polynomial expansion [cells]
@@ -43,7 +43,7 @@ struct ReportConfig {
 
 struct EvalConfig {
   MetricsConfig metrics;
-  FlowConfig flow;
+  OpticalFlowConfig flow;
   ReportConfig report;
 };
 
