@@ -90,6 +90,16 @@ core::SensorConfig loadSensorConfig(const std::filesystem::path& file) {
   return parseSensorConfig(root, file);
 }
 
+core::SensorConfig resolveSensorConfig(const std::string& ref) {
+  std::error_code ec;
+  if (!ref.empty() && std::filesystem::is_regular_file(ref, ec)) return loadSensorConfig(ref);
+  const std::filesystem::path p(ref);
+  if (p.extension() == ".yaml" || p.extension() == ".yml" || ref.find('/') != std::string::npos) {
+    throw core::Error(ref + ": sensor configuration file not found");
+  }
+  return core::sensorPreset(ref.empty() ? "waymo-top" : ref);
+}
+
 YAML::Node sensorConfigToYaml(const core::SensorConfig& c) {
   YAML::Node n;
   n["preset"] = c.preset;

@@ -22,6 +22,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <string>
 
 #include "core/config/sensor.hpp"
 
@@ -32,6 +33,9 @@ namespace ogm::io {
 core::SensorConfig parseSensorConfig(const YAML::Node& node, const std::filesystem::path& file);
 /// Load a file whose root is either a sensor mapping or holds one under `sensor:`.
 core::SensorConfig loadSensorConfig(const std::filesystem::path& file);
+/// A scenario's `sensor:` reference: a YAML file (loadSensorConfig) or a preset name
+/// (empty = waymo-top). Throws core::Error naming the reference if it is neither.
+core::SensorConfig resolveSensorConfig(const std::string& ref);
 /// The YAML form of a configuration (every key written; parseSensorConfig reads it back).
 YAML::Node sensorConfigToYaml(const core::SensorConfig& cfg);
 

@@ -89,3 +89,12 @@ TEST(SensorYaml, BadInputNamesFileLineAndKey) {
   m = errorOf(f);
   EXPECT_NE(m.find("elevations_deg"), std::string::npos) << m;
 }
+
+TEST(SensorYaml, ResolvesPresetNamesAndFiles) {
+  EXPECT_EQ(io::resolveSensorConfig("").preset, "waymo-top");
+  EXPECT_EQ(io::resolveSensorConfig("os1-64").columns, 1024);
+  const auto f = writeTmp("ogm_sensor_ref.yaml", "sensor: {preset: hdl-64e, columns: 1000}\n");
+  EXPECT_EQ(io::resolveSensorConfig(f.string()).columns, 1000);
+  EXPECT_THROW(io::resolveSensorConfig("/nonexistent/sensor.yaml"), core::Error);
+  EXPECT_THROW(io::resolveSensorConfig("hdl-128"), core::Error);
+}
