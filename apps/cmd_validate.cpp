@@ -7,6 +7,8 @@
 #include "apps/command.hpp"
 #include "core/error.hpp"
 #include "io/scenario_yaml.hpp"
+#include "io/suite_yaml.hpp"
+#include "pipeline/regress.hpp"
 
 namespace ogm::app {
 namespace {
@@ -18,6 +20,24 @@ bool isSuite(const std::string& file) {
     return root.IsMap() && root["cases"].IsDefined();
   } catch (const std::exception&) {
     return false;
+  }
+}
+
+/// A suite: parse it and check every case's files (pipeline::validateSuite); returns 1 if bad.
+int validateSuiteFile(const std::string& file) {
+  try {
+    const auto suite = io::loadSuite(file);
+    const auto problems = pipeline::validateSuite(suite);
+    for (const auto& p : problems) std::cerr << "ogmsim validate: " << file << ": " << p << "\n";
+    if (!problems.empty()) return 1;
+    std::size_t checks = 0;
+    for (const auto& c : suite.cases) checks += c.checks.size();
+    std::cout << file << ": ok (suite '" << suite.name << "': " << suite.cases.size() << " cases, " << checks
+              << " checks)\n";
+    return 0;
+  } catch (const core::Error& e) {
+    std::cerr << "ogmsim validate: " << e.what() << "\n";
+    return 1;
   }
 }
 
@@ -39,9 +59,7 @@ const bool registered = registerCommand(
          int bad = 0;
          for (const auto& f : *files) {
            if (isSuite(f)) {
-             std::cerr << "ogmsim validate: " << f
-                       << ": suite files are not supported yet (the regression stage is not built)\n";
-             ++bad;
+             bad += validateSuiteFile(f);
              continue;
            }
            try {

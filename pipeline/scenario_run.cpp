@@ -36,7 +36,7 @@ double median(std::vector<double> v) {
 }
 
 /// Per-stage wall times of a run; summary.json reports their medians.
-class StageTimes {
+class StageClock {
  public:
   void add(const std::string& stage, double ms) { times_[stage].push_back(ms); }
   nlohmann::json medians() const {
@@ -62,6 +62,7 @@ class AgentStats {
     for (const auto& a : ws.agents) {
       const int c = static_cast<int>(a.cls);
       seen_[c].insert(a.id);
+      types_[a.sumo_type].insert(a.id);
       if (ego && !a.is_ego && std::hypot(a.x - ego->x, a.y - ego->y) <= kNearEgo) near_[c].insert(a.id);
     }
     per_frame_max_ = std::max(per_frame_max_, ws.agents.size());
@@ -70,6 +71,8 @@ class AgentStats {
   }
   nlohmann::json json() const {
     nlohmann::json all = nlohmann::json::object(), near = nlohmann::json::object();
+    nlohmann::json types = nlohmann::json::object();
+    for (const auto& [t, ids] : types_) types[t] = ids.size();
     for (int c = 0; c < core::kNumAgentClasses; ++c) {
       const auto name = std::string(core::agentClassName(static_cast<core::AgentClass>(c)));
       all[name] = seen_[c].size();
@@ -77,11 +80,13 @@ class AgentStats {
     }
     return {{"agents_per_class", all},
             {"agents_near_ego_per_class", near},
+            {"agents_per_type", types},
             {"agents_per_frame", {{"mean", frames_ ? per_frame_sum_ / frames_ : 0.0}, {"max", per_frame_max_}}}};
   }
 
  private:
   std::array<std::set<std::string>, core::kNumAgentClasses> seen_, near_;
+  std::map<std::string, std::set<std::string>> types_;  // SUMO vehicle type -> ids
   std::size_t per_frame_max_ = 0;
   double per_frame_sum_ = 0.0;
   int frames_ = 0;
@@ -189,7 +194,7 @@ SimulateResult runSimulate(const SimulateOptions& o) {
   // Simulation: load, start SUMO, warm up, choose the ego.
   const auto t_setup = Clock::now();
   ScenarioRunner runner(o.scenario, RunnerOptions{o.frames, o.ego, o.seed});
-  StageTimes times;
+  StageClock times;
   times.add("setup", msSince(t_setup));
   spdlog::info("simulate: '{}' ego '{}', {} frames from t={:.1f} s", runner.config().name, runner.egoId(),
                runner.frames(), runner.startTime());
@@ -239,6 +244,8 @@ SimulateResult runSimulate(const SimulateOptions& o) {
                      {"command", info.command},
                      {"generated_vehicles", info.generated_vehicles},
                      {"generated_persons", info.generated_persons},
+                     {"generated_per_flow", info.generated_per_flow},
+                     {"unrouted_per_flow", info.unrouted_per_flow},
                      {"warnings", info.warnings}};
   // Stage summaries (lidar: points_per_class, grid: ground_removal) go here.
   summary["provenance"] = provenance();

@@ -17,9 +17,9 @@ network:
   traffic_lights: true
 demand:
   flows:
-    - {class: car, rate: 1100, origins: fringe, destinations: fringe}
-    - {class: bicycle, rate: 180, origins: fringe, destinations: fringe}
-    - {class: pedestrian, rate: 900}
+    - {class: car, rate: 1500, origins: fringe, destinations: fringe}
+    - {class: bicycle, rate: 300, origins: fringe, destinations: fringe}
+    - {class: pedestrian, rate: 1200}
     - {class: truck, rate: 40, origins: fringe, destinations: fringe}
 ego:
   route: [w_in, n_out]   # left turn

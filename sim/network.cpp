@@ -137,7 +137,9 @@ std::vector<std::string> networkCommand(const core::NetworkConfig& n, std::uint6
   if (n.sidewalks) cmd.push_back("--sidewalks.guess");
   if (n.crossings) cmd.push_back("--crossings.guess");
   if (n.bike_lanes) cmd.push_back("--bikelanes.guess");
-  if (n.traffic_lights) cmd.push_back("--tls.guess");
+  // SUMO's default threshold (250 km/h of incoming lane speeds) leaves one-lane 50 km/h
+  // crossings unsignalised; 40 m/s signals every 4-way and T-junction of such streets.
+  if (n.traffic_lights) cmd.insert(cmd.end(), {"--tls.guess", "--tls.guess.threshold", "40"});
   if (n.roundabouts) cmd.push_back("--roundabouts.guess");
   cmd.insert(cmd.end(), {"--xml-validation", "never", "--no-turnarounds.except-deadend"});
   cmd.insert(cmd.end(), n.extra_args.begin(), n.extra_args.end());

@@ -232,7 +232,7 @@ struct Simulation::Impl {
 
   /// Run a libsumo call; SUMO's exceptions become core::Error with SUMO's own message.
   template <typename F>
-  auto guard(const char* what, F&& f) -> decltype(f()) {
+  auto guard(const std::string& what, F&& f) -> decltype(f()) {
     StderrSink::Redirect redirect(capture);
     try {
       return f();
@@ -242,7 +242,7 @@ struct Simulation::Impl {
       const std::string captured = capture.drain();
       std::string msg = sumoError(captured);
       if (msg.empty()) msg = e.what();
-      throw Error(std::string("Simulation::") + what + " : SUMO: " + msg);
+      throw Error("Simulation::" + what + " : SUMO: " + msg);
     }
   }
 
@@ -358,6 +358,8 @@ struct Simulation::Impl {
   /// Poisson flows with origins/destinations from the seeded RNG; routes from SUMO's router.
   void generateDemand() {
     const double horizon = cfg.begin + cfg.warmup + cfg.duration + cfg.max_ego_wait;
+    info.generated_per_flow.assign(cfg.demand.flows.size(), 0);
+    info.unrouted_per_flow.assign(cfg.demand.flows.size(), 0);
     for (std::size_t fi = 0; fi < cfg.demand.flows.size(); ++fi) {
       const auto& f = cfg.demand.flows[fi];
       const char* vclass = vclassOf(f.cls);
@@ -380,7 +382,8 @@ struct Simulation::Impl {
         if (t >= end) break;
         const double depart = std::round(t * 10.0) / 10.0;
         const std::string id = cname + "." + std::to_string(fi) + "." + std::to_string(k++);
-        for (int attempt = 0; attempt < 20; ++attempt) {
+        bool added = false;
+        for (int attempt = 0; attempt < 20 && !added; ++attempt) {
           const std::string& o = from[rng.index(from.size())];
           const std::string& d = to[rng.index(to.size())];
           if (o == d && !(from.size() == 1 && to.size() == 1)) continue;
@@ -396,15 +399,17 @@ struct Simulation::Impl {
             libsumo::Person::add(id, o, pos, depart, type);
             libsumo::Person::appendWalkingStage(id, walk, arrival);
             ++info.generated_persons;
+            added = true;
           } else {
             const auto route = libsumo::Simulation::findRoute(o, d, type, depart);
             if (route.edges.empty()) continue;
             libsumo::Route::add("r." + id, route.edges);
             libsumo::Vehicle::add(id, "r." + id, type, fmtTime(depart), "best", "base", "max");
             ++info.generated_vehicles;
+            added = true;
           }
-          break;
         }
+        ++(added ? info.generated_per_flow : info.unrouted_per_flow)[fi];
       }
     }
   }
@@ -506,7 +511,8 @@ Simulation::Simulation(const core::ScenarioConfig& cfg) {
   cmd.insert(cmd.end(), cfg.sumo_args.begin(), cfg.sumo_args.end());
   I.info.command = cmd;
 
-  I.guard("Simulation(...)", [&] {
+  const std::string input = cfg.sumocfg.empty() ? I.info.network.string() : cfg.sumocfg.string();
+  I.guard("Simulation(" + input + ")", [&] {
     libsumo::Simulation::start(cmd);
     return 0;
   });

@@ -20,6 +20,8 @@ struct SimulationInfo {
   std::vector<std::string> command;        ///< the SUMO command line used
   int generated_vehicles = 0;              ///< vehicles inserted by the demand generator
   int generated_persons = 0;               ///< persons inserted by the demand generator
+  std::vector<int> generated_per_flow;     ///< agents inserted by each demand flow
+  std::vector<int> unrouted_per_flow;      ///< draws of each flow dropped (no route in 20 tries)
   std::vector<std::string> warnings;       ///< harness warnings (e.g. step length overridden)
   std::vector<std::string> sumo_messages;  ///< what SUMO printed while loading (warnings)
 };

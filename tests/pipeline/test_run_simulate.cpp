@@ -1,0 +1,153 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "pipeline/scenario_run.hpp"
+
+namespace fs = std::filesystem;
+using namespace ogm;
+
+namespace {
+
+const fs::path kScenarios = fs::path(OGM_SOURCE_DIR) / "scenarios";
+
+struct OutDir {
+  fs::path path = fs::temp_directory_path() / ("ogm-simulate-" + std::to_string(::getpid()));
+  OutDir() { fs::create_directories(path); }
+  ~OutDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The agent classes each bundled scenario promises (docs/SCENARIOS.md).
+const std::map<std::string, std::vector<std::string>> kPromises = {
+    {"arterial", {"car", "other_vehicle"}},
+    {"intersection", {"car", "bicyclist", "pedestrian"}},
+    {"urban_grid", {"car", "bicyclist", "pedestrian"}},
+    {"roundabout", {"car", "bicyclist", "pedestrian"}},
+    {"bus_truck_intersection", {"car", "other_vehicle", "pedestrian"}},
+    {"highway_merge", {"car", "other_vehicle"}},
+};
+
+}  // namespace
+
+class BundledScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BundledScenario, Runs200FramesWithThePromisedClasses) {
+  OutDir d;
+  pipeline::SimulateOptions o;
+  o.scenario = kScenarios / (GetParam() + ".yaml");
+  o.out = d.path / "run";
+  o.frames = 200;
+  const auto r = pipeline::runSimulate(o);
+  EXPECT_EQ(r.frames, 200);
+  ASSERT_TRUE(fs::is_regular_file(d.path / "run" / "tracks.csv"));
+  const auto summary = nlohmann::json::parse(slurp(d.path / "run" / "summary.json"));
+  EXPECT_EQ(summary["frames"], 200);
+  EXPECT_EQ(summary["ego_id"], r.ego_id);
+  EXPECT_TRUE(summary["timing_ms"].contains("sim_step"));
+  EXPECT_TRUE(summary.contains("provenance"));
+  EXPECT_EQ(summary["config"]["name"], GetParam());
+  for (const auto& cls : kPromises.at(GetParam())) {
+    EXPECT_GT(summary["agents_per_class"][cls].get<int>(), 0) << cls;
+  }
+  EXPECT_GT(summary["agents_near_ego_per_class"]["car"].get<int>(), 0);
+
+  std::ifstream in(d.path / "run" / "tracks.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "step,time,id,class,x,y,z,yaw,length,width,height,speed,is_ego");
+  std::set<int> ego_steps;
+  const std::set<std::string> classes{"car", "other_vehicle", "bicyclist", "pedestrian"};
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string field;
+    while (std::getline(ss, field, ',')) f.push_back(field);
+    ASSERT_EQ(f.size(), 13u) << line;
+    EXPECT_TRUE(classes.count(f[3])) << line;
+    if (f[12] == "1") {
+      EXPECT_TRUE(ego_steps.insert(std::stoi(f[0])).second) << line;
+      EXPECT_EQ(f[2], r.ego_id);
+    }
+  }
+  EXPECT_EQ(ego_steps.size(), 200u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, BundledScenario,
+                         ::testing::Values("arterial", "intersection", "urban_grid", "roundabout",
+                                           "bus_truck_intersection", "highway_merge"));
+
+TEST(RunSimulate, ElevationScenariosClimbAndDip) {
+  // arterial (crest) and urban_grid (perturbed nodes) are not flat.
+  for (const char* s : {"arterial", "urban_grid"}) {
+    OutDir d;
+    pipeline::SimulateOptions o;
+    o.scenario = kScenarios / (std::string(s) + ".yaml");
+    o.out = d.path / "run";
+    o.frames = 20;
+    pipeline::runSimulate(o);
+    std::ifstream in(d.path / "run" / "tracks.csv");
+    std::string line;
+    std::getline(in, line);
+    double zmin = 1e9, zmax = -1e9;
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string f;
+      for (int i = 0; i < 7; ++i) std::getline(ss, f, ',');
+      zmin = std::min(zmin, std::stod(f));
+      zmax = std::max(zmax, std::stod(f));
+    }
+    EXPECT_GT(zmax - zmin, 1.0) << s;
+  }
+}
+
+TEST(RunSimulate, UnimplementedStagesRefuseClearly) {
+  OutDir d;
+  pipeline::SimulateOptions o;
+  o.scenario = kScenarios / "intersection.yaml";
+  o.out = d.path / "run";
+  o.export_kitti = true;
+  EXPECT_THROW(pipeline::runSimulate(o), core::Error);
+  EXPECT_FALSE(fs::exists(d.path / "run"));
+}
+
+TEST(RunSimulate, FailedRunLeavesNoOutput) {
+  OutDir d;
+  pipeline::SimulateOptions o;
+  o.scenario = kScenarios / "intersection.yaml";
+  o.out = d.path / "run";
+  o.ego = "nobody";
+  EXPECT_THROW(pipeline::runSimulate(o), core::Error);
+  EXPECT_FALSE(fs::exists(d.path / "run"));
+  for (const auto& e : fs::directory_iterator(d.path)) ADD_FAILURE() << "left behind: " << e.path();
+}
+
+TEST(TracksCsv, FixedFormat) {
+  core::WorldState ws;
+  ws.time = 12.3;
+  core::Agent a;
+  a.id = "car.0.1";
+  a.x = 1.23456;
+  a.y = -2.0;
+  a.z = 0.5;
+  a.yaw = 3.14159265;
+  a.is_ego = true;
+  ws.agents.push_back(a);
+  EXPECT_EQ(pipeline::tracksCsvRows(ws, 4), "4,12.3,car.0.1,car,1.235,-2.000,0.500,3.14159,4.50,1.80,1.50,0.000,1\n");
+}
