@@ -1,0 +1,15 @@
+# Tests of the results scripts (Python 3 standard library; scripts/results-tables etc.).
+find_package(Python3 COMPONENTS Interpreter)
+if(NOT Python3_Interpreter_FOUND)
+  message(STATUS "tests/scripts: no python3, results-script tests skipped")
+  return()
+endif()
+# docs/RESULTS.md must be exactly what results/metrics.json + the template generate.
+add_test(NAME results_tables_up_to_date
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/results-tables --check
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# The generators' and checkers' logic on fixtures.
+add_test(NAME results_scripts_unit
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_results_scripts
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(results_tables_up_to_date results_scripts_unit PROPERTIES LABELS unit TIMEOUT 120)

@@ -1,0 +1,146 @@
+"""Unit tests of scripts/results-tables, scripts/collect-results and scripts/verify-models
+(run by CTest as `results_scripts_unit`, label unit)."""
+import importlib.machinery
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def load_script(name):
+    path = os.path.join(ROOT, "scripts", name)
+    loader = importlib.machinery.SourceFileLoader(name.replace("-", "_"), path)
+    spec = importlib.util.spec_from_loader(loader.name, loader)
+    mod = importlib.util.module_from_spec(spec)
+    loader.exec_module(mod)
+    return mod
+
+
+def stat(mean, se, cw=None, steps=15):
+    d = {"mean": mean, "stderr": se, "per_step": [mean * (i + 1) / 8 for i in range(steps)],
+         "per_step_stderr": [se] * steps}
+    if cw is not None:
+        d["cellwise_stderr"] = cw
+    return d
+
+
+def model(mse, is_, dyn, persist_held=None):
+    op = {}
+    if persist_held is not None:
+        op["car"] = {"seen": [10] * 15, "held": [persist_held] * 15, "rate": [persist_held / 10] * 15,
+                     "rate_stderr": [0.1] * 15, "total": {"seen": 150, "held": 15 * persist_held}}
+    return {"kind": "model", "latency_ms": 12.5, "mse": stat(mse, 1e-4, 2e-6), "is": stat(is_, 0.05),
+            "dynamic_mse": stat(dyn, 1e-5, 3e-7), "object_persistence": op}
+
+
+def fixture():
+    rt = load_script("collect-results")
+    return {
+        "status": {"state": "in progress", "as_of": "fixed", "notes": ["a note"]},
+        "paper": rt.PAPER,
+        "noise": {"target_miou": 0.595, "achieved_miou": 0.5951, "clean_miou": 0.9, "flip_probability": 0.3,
+                  "boundary_probability": 0.5, "boundary_radius": 0.5, "frames": 10, "points": 1000},
+        "datasets": [], "training": [], "ablations": [{"model": "ours", "evaluation": "test"}],
+        "evaluations": [{"name": "test", "title": "Test", "label": "", "data": "d.h5", "split": "test",
+                         "samples": 4, "step_seconds": [0.1 * (i + 1) for i in range(15)],
+                         "model_order": ["ours", "prednet", "persistence"],
+                         "models": {"ours": model(0.02, 5.0, 0.0016, 8), "prednet": model(0.025, 6.0, 0.002, 2),
+                                    "persistence": model(0.04, 8.0, 0.004, 1)}}],
+        "compute": {"steps": [], "total_estimate_s": 7200, "total_basis": "x"},
+    }
+
+
+class ResultsTables(unittest.TestCase):
+    def setUp(self):
+        self.rt = load_script("results-tables")
+
+    def test_reduction_formula_is_relative_to_the_baseline(self):
+        self.assertAlmostEqual(self.rt.reduction(3.59, 2.87), 100 * (3.59 - 2.87) / 3.59)
+        self.assertAlmostEqual(self.rt.reduction(3.59, 2.87), 20.06, places=2)  # the paper's 20.1 %
+        self.assertIsNone(self.rt.reduction(0.0, 1.0))
+
+    def test_table_scales_and_cellwise_stderr(self):
+        t = self.rt.block_table(fixture(), "test")
+        # MSE 0.02 -> 2.000 x10^-2, stderr 1e-4 -> 0.010, cell-wise 2e-6 -> 0.0002
+        self.assertIn("| 2.000 ± 0.010 [0.0002] | 5.00 ± 0.05 | 1.600 ± 0.010 [0.0003] |", t)
+        self.assertIn("2.87 ± 0.0010", t)  # the paper's figure beside ours
+        self.assertIn("3.59 ± 0.0011", t)
+
+    def test_reductions(self):
+        r = self.rt.block_reductions(fixture(), "test")
+        self.assertIn("| 2.500 | 2.000 | 20.0 % | 20.1 % |", r)  # MSE vs PredNet, paper's 20.1 %
+        self.assertIn("| 6.000 | 5.000 | 16.7 % |", r)
+
+    def test_persistence_at_half_second_steps(self):
+        p = self.rt.block_persistence(fixture(), "test")
+        self.assertIn("0.5 s", p)
+        self.assertIn("1.5 s", p)
+        self.assertIn("8/10 (0.80 ± 0.10)", p)
+
+    def test_missing_evaluation_says_so(self):
+        self.assertIn("not run yet", self.rt.block_table(fixture(), "heldout"))
+
+    def test_check_detects_a_stale_document(self):
+        with tempfile.TemporaryDirectory() as d:
+            m, t, o = (os.path.join(d, x) for x in ("m.json", "t.md", "o.md"))
+            with open(m, "w") as f:
+                json.dump(fixture(), f)
+            with open(t, "w") as f:
+                f.write("# T\n<!-- @table test -->\n<!-- @reductions test -->\n")
+            script = os.path.join(ROOT, "scripts", "results-tables")
+            base = [sys.executable, script, "--metrics", m, "--template", t, "--out", o]
+            self.assertEqual(subprocess.run(base).returncode, 0)
+            self.assertEqual(subprocess.run(base + ["--check"], stdout=subprocess.DEVNULL).returncode, 0)
+            with open(o, "a") as f:
+                f.write("hand edit\n")
+            self.assertEqual(subprocess.run(base + ["--check"], stdout=subprocess.DEVNULL,
+                                            stderr=subprocess.DEVNULL).returncode, 1)
+
+    def test_unknown_block_is_an_error(self):
+        with self.assertRaises(SystemExit):
+            self.rt.render(fixture(), "<!-- @nonsense -->\n")
+
+
+class CollectResults(unittest.TestCase):
+    def test_training_passes_rates_and_remaining(self):
+        cr = load_script("collect-results")
+        with tempfile.TemporaryDirectory() as run:
+            os.makedirs(os.path.join(run, "models"))
+            with open(os.path.join(run, "models", "prednet.meta.json"), "w") as f:
+                json.dump({"model": "prednet", "data": "d.h5", "config": "c.yaml",
+                           "budget": {"stage1": 100, "stage2": 20}}, f)
+            log = {"epochs": [{"stage": 1, "epoch": 0, "sequences": 10, "seconds": 5.0, "val_loss": 0.3, "best": True},
+                              {"stage": 1, "epoch": 1, "sequences": 10, "seconds": 5.0, "val_loss": 0.4, "best": False}]}
+            with open(os.path.join(run, "models", "prednet.log.json"), "w") as f:
+                json.dump(log, f)
+            t = cr.training(run)
+            self.assertEqual(len(t), 1)
+            self.assertEqual(t[0]["done"], {"stage1": 20, "stage2": 0})
+            self.assertAlmostEqual(t[0]["rate_seq_per_s"], 2.0)
+            self.assertAlmostEqual(t[0]["remaining_s"], 50.0)  # (120 - 20) / 2
+            self.assertAlmostEqual(t[0]["best_val_loss"], 0.3)
+            self.assertTrue(t[0]["state"].startswith("in progress"))
+
+
+class VerifyModels(unittest.TestCase):
+    def test_reads_the_block_export_models_writes(self):
+        vm = load_script("verify-models")
+        with tempfile.TemporaryDirectory() as d:
+            doc = os.path.join(d, "MODELS.md")
+            with open(doc, "w") as f:
+                f.write("# x\n<!-- verify-models:begin (x) -->\n```json\n{\"tolerance\": 0.0001, \"models\": {}}\n"
+                        "```\n<!-- verify-models:end -->\n")
+            self.assertEqual(vm.recorded(doc)["tolerance"], 1e-4)
+            with open(doc, "w") as f:
+                f.write("# no block\n")
+            with self.assertRaises(ValueError):
+                vm.recorded(doc)
+
+
+if __name__ == "__main__":
+    unittest.main()
