@@ -9,12 +9,16 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <system_error>
 
 #include "core/error.hpp"
 #include "io/atomic.hpp"
+#include "io/kitti.hpp"
 #include "io/scenario_yaml.hpp"
+#include "io/sensor_yaml.hpp"
+#include "lidar/lidar.hpp"
 #include "pipeline/provenance.hpp"
 #include "sim/simulation.hpp"
 
@@ -180,7 +184,6 @@ std::string tracksCsvRows(const core::WorldState& ws, int step) {
 
 SimulateResult runSimulate(const SimulateOptions& o) {
   // Flags whose stage has not landed yet: refuse rather than silently doing nothing.
-  if (o.export_kitti) throw Error("simulate: --export-kitti is not available yet (the LiDAR stage is not built)");
   if (o.render) throw Error("simulate: --render is not available yet (the render stage is not built)");
   if (o.out.empty()) throw Error("simulate: --out DIR is required");
 
@@ -205,8 +208,17 @@ SimulateResult runSimulate(const SimulateOptions& o) {
   tracks << tracksCsvHeader();
   AgentStats stats;
 
-  // Stage: lidar (setup) -- lidar::World from runner.roadGeometry(), sensor from
-  //   runner.config().sensor; --export-kitti folders under dir.tmp().
+  // Stage: lidar (setup): the static world is built once; --export-kitti writes
+  // DIR/kitti/sequences/00 (committed with DIR).
+  const auto t_lidar_setup = Clock::now();
+  const core::SensorConfig sensor = io::resolveSensorConfig(runner.config().sensor);
+  lidar::Lidar lidar(runner.roadGeometry(), sensor, runner.seed());
+  times.add("lidar_setup", msSince(t_lidar_setup));
+  std::optional<io::KittiWriter> kitti;
+  if (o.export_kitti) kitti.emplace(dir.tmp() / "kitti" / "sequences" / "00", sensor, provenance());
+  std::array<std::uint64_t, core::kNumFineClasses> points_per_class{};
+  core::WorldState prev_ws;
+  core::LabeledCloud cloud;
   // Stage: grid (setup) -- grid settings from runner.config().grid; grids.h5 under dir.tmp().
 
   while (!runner.done()) {
@@ -220,7 +232,17 @@ SimulateResult runSimulate(const SimulateOptions& o) {
     stats.add(ws);
     times.add("tracks", msSince(t_tracks));
 
-    // Stage: lidar -- cast the sweep for `ws` (ego pose ws.ego, ws.ego_z); times.add("lidar", ...).
+    // Stage: lidar: one sweep per frame (prev = cur on the first frame), scene update included.
+    const auto t_lidar = Clock::now();
+    lidar.sweep(ws.step == 0 || prev_ws.agents.empty() ? ws : prev_ws, ws, cloud);
+    times.add("lidar", msSince(t_lidar));
+    for (auto l : cloud.label) ++points_per_class[l < core::kNumFineClasses ? l : 0];
+    if (kitti) {
+      const auto t_kitti = Clock::now();
+      kitti->write(cloud, ws.ego, ws.ego_z, ws.time - runner.startTime());
+      times.add("kitti", msSince(t_kitti));
+    }
+    prev_ws = ws;
     // Stage: grid -- build the frame from the sweep; times.add("grid", ...).
 
     if (o.progress) o.progress(ws.step, runner.frames());
@@ -247,7 +269,24 @@ SimulateResult runSimulate(const SimulateOptions& o) {
                      {"generated_per_flow", info.generated_per_flow},
                      {"unrouted_per_flow", info.unrouted_per_flow},
                      {"warnings", info.warnings}};
-  // Stage summaries (lidar: points_per_class, grid: ground_removal) go here.
+  // Stage: lidar (finish): SemanticKITTI sequence, instance table, point counts.
+  if (kitti) kitti->finish();
+  {
+    std::ofstream inst(dir.tmp() / "instances.csv", std::ios::binary);
+    inst << "instance,id\n";
+    for (const auto& [id, sumo] : lidar.instances()) inst << id << "," << sumo << "\n";
+    if (!inst) throw Error("simulate: writing instances.csv failed");
+  }
+  nlohmann::json ppc = nlohmann::json::object();
+  for (int c = 0; c < core::kNumFineClasses; ++c)
+    ppc[std::string(core::fineClassName(static_cast<core::FineClass>(c)))] = points_per_class[static_cast<std::size_t>(c)];
+  summary["points_per_class"] = ppc;
+  summary["lidar"] = {{"sensor", sensor.preset},
+                      {"rays_per_sweep", lidar.sensor().rays()},
+                      {"static_triangles", lidar.world().staticTriangles()},
+                      {"motion_distortion", sensor.motion_distortion},
+                      {"kitti", o.export_kitti ? "kitti/sequences/00" : ""}};
+  // Stage summaries (grid: ground_removal) go here.
   summary["provenance"] = provenance();
   summary["config"] = io::scenarioToJson(runner.config());
   {
