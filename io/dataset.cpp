@@ -67,17 +67,21 @@ std::vector<std::uint8_t> shuffleBytes(const std::uint8_t* in, std::size_t bytes
   return out;
 }
 
-// One chunk in HDF5's shuffle + deflate filter format (H5Z deflate uses zlib compress2).
-std::vector<std::uint8_t> encodeChunk(const void* data, std::size_t bytes, std::size_t elem, int level) {
-  std::vector<std::uint8_t> shuffled = shuffleBytes(static_cast<const std::uint8_t*>(data), bytes, elem);
+// Deflate an already shuffled chunk as HDF5's deflate filter does (zlib compress2).
+std::vector<std::uint8_t> deflateChunk(std::vector<std::uint8_t> shuffled, int level) {
   if (level <= 0) return shuffled;
-  uLongf out_len = compressBound(static_cast<uLong>(bytes));
+  uLongf out_len = compressBound(static_cast<uLong>(shuffled.size()));
   std::vector<std::uint8_t> out(out_len);
-  if (compress2(out.data(), &out_len, shuffled.data(), static_cast<uLong>(bytes), level) != Z_OK) {
+  if (compress2(out.data(), &out_len, shuffled.data(), static_cast<uLong>(shuffled.size()), level) != Z_OK) {
     throw core::Error("encodeSequence(...) : zlib compression failed");
   }
   out.resize(out_len);
   return out;
+}
+
+// One chunk in HDF5's shuffle + deflate filter format.
+std::vector<std::uint8_t> encodeChunk(const void* data, std::size_t bytes, std::size_t elem, int level) {
+  return deflateChunk(shuffleBytes(static_cast<const std::uint8_t*>(data), bytes, elem), level);
 }
 
 template <typename T>
@@ -338,16 +342,73 @@ SampleBatch toBatch(const core::Sequence& seq, const core::GridSpec& grid, int m
 
 EncodedSequence encodeSequence(const core::Sequence& seq, const core::GridSpec& grid, int max_agents, int deflate,
                                int sequence_length) {
-  const SampleBatch b = toBatch(seq, grid, max_agents, sequence_length);
+  const std::string who = "encodeSequence(" + seq.scenario + ", seed " + std::to_string(seq.run_seed) + ")";
+  if (static_cast<int>(seq.frames.size()) != sequence_length) {
+    throw core::Error(who + " : " + std::to_string(seq.frames.size()) + " frames, expected " +
+                      std::to_string(sequence_length));
+  }
+  const std::size_t C = grid.cellCount(), T = static_cast<std::size_t>(sequence_length);
+  for (std::size_t t = 0; t < T; ++t) {
+    const core::Frame& f = seq.frames[t];
+    if (f.eogm.occ.size() != C || f.eogm.free.size() != C || f.smgm.ids.size() != C || f.dynamic_mask.size() != C) {
+      throw core::Error(who + " : frame " + std::to_string(t) + " grids do not match the dataset grid " + grid.str());
+    }
+  }
   EncodedSequence e;
   e.scenario = seq.scenario;
   e.run_seed = seq.run_seed;
   e.start_step = seq.start_step;
   e.deflate = deflate;
+  // eogm [T, 2, H, W] float32, shuffled straight from the frames (HDF5's shuffle filter:
+  // byte plane j of every element, one plane after the other).
+  {
+    const std::size_t n = T * 2 * C;
+    std::vector<std::uint8_t> planes(n * 4);
+    for (std::size_t t = 0; t < T; ++t) {
+      for (int ch = 0; ch < 2; ++ch) {
+        const float* src = ch == 0 ? seq.frames[t].eogm.occ.data() : seq.frames[t].eogm.free.data();
+        const std::size_t base = (t * 2 + static_cast<std::size_t>(ch)) * C;
+        std::uint8_t* p0 = planes.data() + base;
+        std::uint8_t* p1 = p0 + n;
+        std::uint8_t* p2 = p1 + n;
+        std::uint8_t* p3 = p2 + n;
+        for (std::size_t i = 0; i < C; ++i) {
+          std::uint32_t v;
+          std::memcpy(&v, src + i, 4);
+          p0[i] = static_cast<std::uint8_t>(v);
+          p1[i] = static_cast<std::uint8_t>(v >> 8);
+          p2[i] = static_cast<std::uint8_t>(v >> 16);
+          p3[i] = static_cast<std::uint8_t>(v >> 24);
+        }
+      }
+    }
+    e.chunks.push_back(deflateChunk(std::move(planes), deflate));
+  }
+  {
+    std::vector<std::uint8_t> smgm(T * C), mask(T * C);
+    for (std::size_t t = 0; t < T; ++t) {
+      std::memcpy(smgm.data() + t * C, seq.frames[t].smgm.ids.data(), C);
+      std::memcpy(mask.data() + t * C, seq.frames[t].dynamic_mask.data(), C);
+    }
+    e.chunks.push_back(deflateChunk(std::move(smgm), deflate));
+    e.chunks.push_back(deflateChunk(std::move(mask), deflate));
+  }
+  // The small per-frame arrays go through toBatch's conversion without the grids.
+  core::Sequence light;
+  light.scenario = seq.scenario;
+  light.run_seed = seq.run_seed;
+  light.start_step = seq.start_step;
+  light.frames.resize(T);
+  const core::GridSpec one{1, 1, grid.resolution};
+  for (std::size_t t = 0; t < T; ++t) {
+    light.frames[t].ego_pose = seq.frames[t].ego_pose;
+    light.frames[t].agents = seq.frames[t].agents;
+    light.frames[t].eogm = core::EvidentialGrid(one);
+    light.frames[t].smgm = core::SemanticGrid(one);
+    light.frames[t].dynamic_mask.assign(1, 0);
+  }
+  const SampleBatch b = toBatch(light, one, max_agents, sequence_length);
   const auto es = elementSizes();
-  e.chunks.push_back(encodeChunk(b.eogm.data(), b.eogm.size() * 4, es[kEogm], deflate));
-  e.chunks.push_back(encodeChunk(b.smgm.data(), b.smgm.size(), es[kSmgm], deflate));
-  e.chunks.push_back(encodeChunk(b.dynamic_mask.data(), b.dynamic_mask.size(), es[kMask], deflate));
   e.chunks.push_back(encodeChunk(b.ego_pose.data(), b.ego_pose.size() * 8, es[kPose], deflate));
   e.chunks.push_back(encodeChunk(b.agents.data(), b.agents.size() * 4, es[kAgents], deflate));
   e.chunks.push_back(encodeChunk(b.agents_valid.data(), b.agents_valid.size(), es[kValid], deflate));

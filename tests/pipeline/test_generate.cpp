@@ -29,7 +29,7 @@ struct Fixture {
 Fixture setup(const std::string& name) {
   Fixture s;
   s.dir = gentest::freshDir(name);
-  s.scenarios = {gentest::writeScenario(s.dir, "alpha", 4.0), gentest::writeScenario(s.dir, "beta", 3.0)};
+  s.scenarios = {gentest::writeScenario(s.dir, "alpha", 8.0), gentest::writeScenario(s.dir, "beta", 6.0)};
   return s;
 }
 
