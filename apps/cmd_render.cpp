@@ -13,10 +13,18 @@ const bool registered = registerCommand(
        auto o = std::make_shared<eval::RenderOptions>();
        auto grids = std::make_shared<std::string>(), pred = std::make_shared<std::string>(),
             out = std::make_shared<std::string>();
-       sub.add_option("--grids", *grids, "Dataset FILE.h5 holding the grids (ogmsim generate)")->required();
+       sub.add_option("--grids", *grids,
+                      "Grids FILE.h5: DIR/grids.h5 of simulate / grid --kitti, or a dataset (generate)")
+           ->required();
        sub.add_option("--pred", *pred, "Prediction FILE.h5 (ogmsim predict, or any program) to show beside them");
        sub.add_option("--frame", o->frame, "Frame index in the sequence (0-4 observed, 5-19 predicted)")->required();
        sub.add_option("--split", o->split, "Split of the dataset")->capture_default_str();
+       auto kitti = std::make_shared<std::string>();
+       sub.add_option("--kitti", *kitti,
+                      "SemanticKITTI folder of the same run (simulate --export-kitti): points in the scene view");
+       sub.add_option("--start", o->start,
+                      "Grids file with --pred: frame where the prediction's 20-frame window starts")
+           ->capture_default_str();
        sub.add_option("--sample", o->sample, "Sample index in the split")->capture_default_str();
        sub.add_option("--view", o->view, "grids (eOGM | prediction | SMGM) or scene (3-D chase camera)")
            ->capture_default_str();
@@ -24,7 +32,8 @@ const bool registered = registerCommand(
        sub.add_option("--width", o->width, "Image width (scene view) [px]")->capture_default_str();
        sub.add_option("--height", o->height, "Image height (scene view) [px]")->capture_default_str();
        sub.add_option("--out", *out, "Output PNG")->required();
-       return [o, grids, pred, out] {
+       return [o, grids, pred, out, kitti] {
+         o->kitti = *kitti;
          o->grids = *grids;
          o->pred = *pred;
          o->out = *out;

@@ -6,11 +6,14 @@
 namespace ogm::eval {
 
 struct RenderOptions {
-  /// Grids to draw from: a dataset file (ogmsim generate; pick --split and --sample).
+  /// Grids to draw from: a grids file (DIR/grids.h5 of `ogmsim simulate`, or `ogmsim grid
+  /// --kitti`), or a dataset file (`ogmsim generate`; pick split and sample).
   std::filesystem::path grids;
-  std::filesystem::path pred;  ///< optional prediction file (io/predictions.hpp) of the same split
+  std::filesystem::path kitti;  ///< optional SemanticKITTI folder of the same run: points for the scene view
+  std::filesystem::path pred;   ///< optional prediction file (io/predictions.hpp) of the same split
   std::string split = "test";
-  std::size_t sample = 0;
+  std::size_t sample = 0;          ///< dataset: sample in the split; both: the prediction file's sample
+  int start = 0;                   ///< grids file: frame at which the prediction's window starts
   int frame = 0;                   ///< frame index in the sequence (0 .. frames-1)
   std::string view = "grids";      ///< "grids": eOGM | SMGM (| prediction); "scene": 3-D chase view
   int cell_px = 4;                 ///< pixels per cell for "grids"

@@ -8,7 +8,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/config/sensor.hpp"
 #include "eval/image.hpp"
+#include "eval/render.hpp"
+#include "io/grids_h5.hpp"
+#include "io/kitti.hpp"
 #include "tests/eval/eval_fixture.hpp"
 
 using namespace ogm_test;  // NOLINT: test fixture helpers
@@ -97,4 +101,54 @@ TEST(RenderCli, MissingOsMesaIsOneLineAndMetricsStillWork) {
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(fs::exists(fx.dir / "r" / "metrics.json"));
   EXPECT_FALSE(fs::exists(fx.dir / "r" / "qualitative_0.png"));
+}
+
+TEST(RenderCli, GridsFileOfARunWithKittiPoints) {
+  // a grids.h5 as `simulate` writes it, and the run's SemanticKITTI sweeps
+  Fixture fx("test-render-cli-grids");
+  ogm::io::GridsAttributes ga;
+  ga.grid = grid();
+  ga.max_agents = kM;
+  const auto grids = fx.dir / "grids.h5";
+  const auto b = batch(1);
+  const auto seq = b.sequence(0, grid().resolution);
+  {
+    ogm::io::GridsWriter w(grids, ga);
+    for (const auto& f : seq.frames) w.append(f);
+    w.close();
+  }
+  ogm::core::SensorConfig sensor;
+  {
+    ogm::io::KittiWriter kw(fx.dir / "kitti", sensor);
+    for (int t = 0; t < 20; ++t) {
+      ogm::core::LabeledCloud c;
+      for (int k = 0; k < 400; ++k) {  // a wall of building points 6 m to the left
+        ogm::core::LabeledPoint p;
+        p.x = -5.f + 0.05f * static_cast<float>(k % 200);
+        p.y = 6.f;
+        p.z = 0.5f + 0.5f * static_cast<float>(k / 200);
+        p.label = static_cast<std::uint16_t>(ogm::core::FineClass::kBuilding);
+        c.push_back(p);
+      }
+      kw.write(c, {}, 0.0, 0.1 * t);
+    }
+    kw.finish();
+  }
+  const auto png = fx.dir / "g.png";
+  auto r = run("render --grids " + grids.string() + " --frame 19 --cell-px 2 --out " + png.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(ogm::eval::readPng(png).width, 6 + 2 * (64 + 6));  // eOGM | SMGM
+  r = run("render --grids " + grids.string() + " --kitti " + (fx.dir / "kitti").string() +
+          " --frame 4 --view scene --width 320 --height 240 --out " + png.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("labeled points"), std::string::npos) << r.out;
+  const auto img = ogm::eval::readPng(png);
+  const auto building = ogm::eval::smgmPalette()[6];
+  int n = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) n += img.rgb(x, y) == building;
+  EXPECT_GT(n, 20) << "building points drawn in their class colour";
+  r = run("render --grids " + grids.string() + " --frame 20 --out " + png.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
 }

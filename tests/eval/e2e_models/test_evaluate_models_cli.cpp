@@ -1,0 +1,71 @@
+// End to end: `ogmsim evaluate --model` on the tiny.yaml checkpoints of the `tiny_model`
+// CTest fixture (tests/model), and a checkpoint that does not match the data.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/config/sensor.hpp"
+#include "eval/image.hpp"
+#include "eval/render.hpp"
+#include "io/grids_h5.hpp"
+#include "io/kitti.hpp"
+#include "tests/eval/eval_fixture.hpp"
+
+using namespace ogm_test;  // NOLINT: test fixture helpers
+
+namespace {
+struct Result {
+  int code;
+  std::string out;
+};
+Result run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " " + std::string(OGMSIM_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+}  // namespace
+
+// The `tiny_model` fixture (tests/model): tiny.yaml checkpoints trained once per ctest run.
+TEST(EvaluateCli, TinyModelsEndToEnd) {
+  const fs::path dir = OGM_TINY_MODEL_DIR;
+  if (!fs::exists(dir / "prednet.h5")) GTEST_SKIP() << "run through ctest: needs the tiny_model fixture in " << dir;
+  const auto out = fs::path(OGM_BINARY_DIR) / "test-evaluate-tiny";
+  fs::remove_all(out);
+  auto r = run("--quiet evaluate --data " + (dir / "data.h5").string() + " --model " + (dir / "ours.h5").string() +
+               " --model " + (dir / "prednet.h5").string() + " --model " + (dir / "double-prong.h5").string() +
+               " --threads 1 --qualitative 1 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream f(out / "metrics.json");
+  const auto j = nlohmann::json::parse(f);
+  for (const char* m : {"ours", "prednet", "double-prong", "persistence", "constant_velocity"}) {
+    ASSERT_TRUE(j["models"].contains(m)) << m;
+    EXPECT_EQ(j["models"][m]["is"]["per_step"].size(), 15u) << m;
+  }
+  EXPECT_EQ(j["models"]["ours"]["kind"], "model");
+  EXPECT_GT(j["models"]["ours"]["latency_ms"].get<double>(), 0.0);
+  int figures = 0;
+  for (const auto& e : fs::directory_iterator(out))
+    figures += e.path().filename().string().rfind("qualitative_", 0) == 0;
+  EXPECT_EQ(figures, 1);
+  EXPECT_TRUE(fs::exists(out / "index.html"));
+  // no temporary prediction files left beside the report
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find("test-evaluate-tiny.predictions"), std::string::npos) << e.path();
+  // a checkpoint that does not match the data (0.33 m grid vs 0.5 m): one line, exit 2
+  Fixture fx("test-evaluate-tiny-mismatch");
+  r = run("evaluate --data " + fx.data.string() + " --model " + (dir / "prednet.h5").string() + " --out " +
+          (fx.dir / "r").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("grid"), std::string::npos) << r.out;
+  fs::remove_all(out);
+}
