@@ -26,6 +26,7 @@ GridStage::GridStage(const core::GridBuilderConfig& cfg, const std::filesystem::
 GridStage::~GridStage() = default;
 
 void GridStage::record(const core::LabeledCloud& cloud) {
+  const auto t0 = Clock::now();
   const grid::SweepStats& st = builder_.stats();
   non_finite_ += st.non_finite;
   above_ += st.above_limit;
@@ -36,6 +37,7 @@ void GridStage::record(const core::LabeledCloud& cloud) {
     all_ += grid::groundMetrics(cloud, builder_.groundMask());
   }
   writer_->append(frame_, builder_.config().keep_conflict ? &builder_.conflict() : nullptr);
+  last_write_ms_ = msSince(t0);
 }
 
 const core::Frame& GridStage::add(const core::LabeledCloud& cloud, const core::WorldState& ws) {

@@ -34,6 +34,8 @@ class GridStage {
   const core::Frame& add(const core::LabeledCloud& cloud, const core::Pose2& ego_pose, int step, double time,
                          const std::vector<std::uint8_t>& moving);
   double lastMs() const { return last_ms_; }
+  /// Time of the last frame's scoring and file append [ms].
+  double lastWriteMs() const { return last_write_ms_; }
   /// Close the file; throws core::Error on failure.
   void finish();
 
@@ -52,7 +54,7 @@ class GridStage {
   bool score_ = true;
   grid::GroundMetrics in_grid_, all_;
   std::size_t non_finite_ = 0, above_ = 0, outside_ = 0, frames_ = 0;
-  double last_ms_ = 0;
+  double last_ms_ = 0, last_write_ms_ = 0;
 };
 
 }  // namespace ogm::pipeline

@@ -15,10 +15,12 @@
 
 #include "core/error.hpp"
 #include "io/atomic.hpp"
+#include "io/grid_builder_yaml.hpp"
 #include "io/kitti.hpp"
 #include "io/scenario_yaml.hpp"
 #include "io/sensor_yaml.hpp"
 #include "lidar/lidar.hpp"
+#include "pipeline/grid_stage.hpp"
 #include "pipeline/provenance.hpp"
 #include "sim/simulation.hpp"
 
@@ -219,7 +221,9 @@ SimulateResult runSimulate(const SimulateOptions& o) {
   std::array<std::uint64_t, core::kNumFineClasses> points_per_class{};
   core::WorldState prev_ws;
   core::LabeledCloud cloud;
-  // Stage: grid (setup) -- grid settings from runner.config().grid; grids.h5 under dir.tmp().
+  // Stage: grid (setup): builder settings from the scenario's grid reference; DIR/grids.h5.
+  GridStage grid_stage(io::resolveGridBuilderConfig(runner.config().grid), dir.tmp() / "grids.h5",
+                       runner.config().source.string());
 
   while (!runner.done()) {
     // Stage: sim_step
@@ -243,7 +247,10 @@ SimulateResult runSimulate(const SimulateOptions& o) {
       times.add("kitti", msSince(t_kitti));
     }
     prev_ws = ws;
-    // Stage: grid -- build the frame from the sweep; times.add("grid", ...).
+    // Stage: grid: sweep -> fused eOGM, SMGM, dynamic mask, agents (ego frame) -> grids.h5.
+    grid_stage.add(cloud, ws);
+    times.add("grid", grid_stage.lastMs());
+    times.add("grid_write", grid_stage.lastWriteMs());
 
     if (o.progress) o.progress(ws.step, runner.frames());
   }
@@ -286,7 +293,15 @@ SimulateResult runSimulate(const SimulateOptions& o) {
                       {"static_triangles", lidar.world().staticTriangles()},
                       {"motion_distortion", sensor.motion_distortion},
                       {"kitti", o.export_kitti ? "kitti/sequences/00" : ""}};
-  // Stage summaries (grid: ground_removal) go here.
+  // Stage: grid (finish): ground-removal precision/recall, skipped points.
+  grid_stage.finish();
+  {
+    nlohmann::json g = grid_stage.summary();
+    summary["ground_removal"] = g["ground_removal"];
+    g.erase("ground_removal");
+    g["file"] = "grids.h5";
+    summary["grid"] = g;
+  }
   summary["provenance"] = provenance();
   summary["config"] = io::scenarioToJson(runner.config());
   {
