@@ -449,15 +449,7 @@ struct Lidar::Impl {
     const Eigen::Matrix3d Rt = rotZ(pose_t.yaw);
     const Eigen::Vector3d ot(pose_t.x, pose_t.y, pose_t.z);
     const double span = motion ? cur.time - prev.time : 1.0;
-    for (int c = 0; c < sensor.columns(); ++c) {
-      ColumnState& s = columns[static_cast<std::size_t>(c)];
-      const double dt = sensor.columnTimeOffset(c);
-      double alpha = 1.0;
-      Pose3 p = pose_t;
-      if (motion) {
-        alpha = std::clamp((cur.time + dt - prev.time) / span, 0.0, 1.0);
-        p = lerp(pose_prev, pose_t, alpha);
-      }
+    auto state = [&](const Pose3& p, double alpha, double dt, ColumnState& s) {
       const Eigen::Matrix3d Re = rotZ(p.yaw);
       const Eigen::Matrix3d Wm = Re * mount.linear();
       const Eigen::Vector3d o = Eigen::Vector3d(p.x, p.y, p.z) + Re * mount.translation();
@@ -474,7 +466,17 @@ struct Lidar::Impl {
         }
         s.b[i] = static_cast<float>(b(i));
       }
-      s.dt = motion ? static_cast<float>(dt) : 0.0f;
+      s.dt = static_cast<float>(dt);
+    };
+    if (motion) {
+      for (int c = 0; c < sensor.columns(); ++c) {
+        const double dt = sensor.columnTimeOffset(c);
+        const double alpha = std::clamp((cur.time + dt - prev.time) / span, 0.0, 1.0);
+        state(lerp(pose_prev, pose_t, alpha), alpha, dt, columns[static_cast<std::size_t>(c)]);
+      }
+    } else {  // every column fires from the pose at t
+      state(pose_t, 1.0, 0.0, columns[0]);
+      std::fill(columns.begin() + 1, columns.end(), columns[0]);
     }
     // A sensor inside the ego's own box (e.g. a truck with the default mount) would see
     // only the inside of the ego: leave the body out then.
