@@ -50,7 +50,7 @@ def fixture():
                          "samples": 4, "step_seconds": [0.1 * (i + 1) for i in range(15)],
                          "model_order": ["ours", "prednet", "persistence"],
                          "models": {"ours": model(0.02, 5.0, 0.0016, 8), "prednet": model(0.025, 6.0, 0.002, 2),
-                                    "persistence": model(0.04, 8.0, 0.004, 1)}}],
+                                    "persistence": dict(model(0.04, 8.0, 0.004, 1), kind="baseline")}}],
         "compute": {"steps": [], "total_estimate_s": 7200, "total_basis": "x"},
     }
 
@@ -81,6 +81,25 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("0.5 s", p)
         self.assertIn("1.5 s", p)
         self.assertIn("8/10 (0.80 ± 0.10)", p)
+
+    def test_verdict_is_provisional_until_every_model_finished(self):
+        doc = fixture()
+        v = self.rt.block_verdict(doc, "")
+        self.assertIn("provisional", v)
+        self.assertIn("MSE lower by 20.0 %", v)
+        doc["training"] = [{"name": "ours", "state": "finished"}, {"name": "prednet", "state": "finished"}]
+        self.assertIn("all learned models at their full budget", self.rt.block_verdict(doc, ""))
+        doc["evaluations"] = []
+        self.assertIn("not yet answerable", self.rt.block_verdict(doc, ""))
+
+    def test_qualitative_names_the_missing_manoeuvre(self):
+        doc = fixture()
+        doc["evaluations"][0]["qualitative"] = [
+            {"sample": 3, "file": "docs/results/test/qualitative_3.png", "kind": "straight",
+             "yaw_change_deg": 1.0, "distance_m": 20.0, "scenario": "arterial"}]
+        q = self.rt.block_qualitative(doc, "test")
+        self.assertIn("(results/test/qualitative_3.png)", q)
+        self.assertIn("none is turning", q)
 
     def test_missing_evaluation_says_so(self):
         self.assertIn("not run yet", self.rt.block_table(fixture(), "heldout"))
