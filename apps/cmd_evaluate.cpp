@@ -103,7 +103,7 @@ const bool registered = registerCommand(
            po.progress = [&](std::size_t d, std::size_t t) {
              progress(("evaluate: predicting " + ckpt.filename().string()).c_str(), d, t);
            };
-           spdlog::info("predicting {} with {}", a->data, ckpt.string());
+           spdlog::debug("predicting {} with {}", a->data, ckpt.string());
            const auto r = model::predictSplit(po);
            o.predictions.push_back({po.out, ckpt.stem().string(), "model", ckpt.string(), r.mean_latency_ms});
          }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include "core/error.hpp"
+#include "eval/frame_renders.hpp"
 #include "eval/golden.hpp"
 #include "eval/render.hpp"
 
@@ -170,4 +171,25 @@ TEST(Renderer, GoldenScene) {
   const auto res =
       ogm::eval::checkGolden(r.scene(s.view(), 480, 360), golden("scene_fixed.png"), failures(), updateGolden());
   EXPECT_TRUE(res.pass) << res.message;
+}
+
+TEST(Renderer, FrameRendersForARun) {
+  Renderer r;
+  FixedScene s;
+  ogm::core::Frame f;
+  f.eogm = s.g;
+  f.smgm = ogm::core::SemanticGrid(s.g.spec);
+  f.smgm.ids[0] = 8;
+  f.agents = s.agents;
+  const auto dir = std::filesystem::path(OGM_BINARY_DIR) / "test-frame-renders";
+  std::filesystem::remove_all(dir);
+  ogm::eval::FrameRenderOptions o;
+  o.scene_width = 160;
+  o.scene_height = 120;
+  const auto files = ogm::eval::writeFrameRenders(r, f, &s.cloud, dir, 42, o);
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(files[2].filename(), "scene_000042.png");
+  EXPECT_EQ(ogm::eval::readPng(files[1]).rgb(0, 0), ogm::eval::smgmPalette()[8]);
+  EXPECT_EQ(ogm::eval::readPng(files[2]).width, 160);
+  std::filesystem::remove_all(dir);
 }
