@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "core/error.hpp"
@@ -25,60 +24,74 @@ inline int isClass(float p, const core::MetricsConfig& cfg) {
   return 1;
 }
 
-// Per-thread scratch for the distance transforms.
-struct IsScratch {
-  cv::Mat not_gt[3], not_pred[3];  // 0 on class-c cells, 255 elsewhere
-  cv::Mat dist;
-};
+// Exact L1 distance transform (two passes, 4-neighbourhood, unit steps: exact for the
+// Manhattan metric): dist[i] = L1 distance from cell i to the nearest cell with
+// cls[i] == c. Requires at least one such cell.
+void l1DistanceTransform(const std::uint8_t* cls, std::uint8_t c, int rows, int cols, std::int32_t* dist) {
+  const std::int32_t inf = rows + cols + 1;
+  for (int r = 0; r < rows; ++r) {
+    std::int32_t* d = dist + static_cast<std::size_t>(r) * cols;
+    const std::uint8_t* k = cls + static_cast<std::size_t>(r) * cols;
+    const std::int32_t* up = r ? d - cols : nullptr;
+    std::int32_t left = inf;
+    for (int x = 0; x < cols; ++x) {
+      std::int32_t v = k[x] == c ? 0 : inf;
+      v = std::min(v, left + 1);
+      if (up) v = std::min(v, up[x] + 1);
+      d[x] = v;
+      left = v;
+    }
+  }
+  for (int r = rows - 1; r >= 0; --r) {
+    std::int32_t* d = dist + static_cast<std::size_t>(r) * cols;
+    const std::int32_t* down = r + 1 < rows ? d + cols : nullptr;
+    std::int32_t right = inf;
+    for (int x = cols - 1; x >= 0; --x) {
+      std::int32_t v = std::min(d[x], right + 1);
+      if (down) v = std::min(v, down[x] + 1);
+      d[x] = v;
+      right = v;
+    }
+  }
+}
 
 }  // namespace
 
 ImageSimilarity imageSimilarity(const float* p_gt, const float* p_pred, int rows, int cols,
                                 const core::MetricsConfig& cfg) {
-  thread_local IsScratch s;
+  thread_local std::vector<std::uint8_t> cg, cp;
+  thread_local std::vector<std::int32_t> dist;
+  const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  cg.resize(n);
+  cp.resize(n);
+  dist.resize(n);
   int count_gt[3] = {0, 0, 0}, count_pred[3] = {0, 0, 0};
-  for (int c = 0; c < 3; ++c) {
-    s.not_gt[c].create(rows, cols, CV_8U);
-    s.not_pred[c].create(rows, cols, CV_8U);
-  }
-  for (int r = 0; r < rows; ++r) {
-    std::uint8_t* g[3] = {s.not_gt[0].ptr(r), s.not_gt[1].ptr(r), s.not_gt[2].ptr(r)};
-    std::uint8_t* p[3] = {s.not_pred[0].ptr(r), s.not_pred[1].ptr(r), s.not_pred[2].ptr(r)};
-    const float* pg = p_gt + static_cast<std::size_t>(r) * cols;
-    const float* pp = p_pred + static_cast<std::size_t>(r) * cols;
-    for (int x = 0; x < cols; ++x) {
-      const int cg = isClass(pg[x], cfg), cp = isClass(pp[x], cfg);
-      for (int c = 0; c < 3; ++c) {
-        g[c][x] = c == cg ? 0 : 255;
-        p[c][x] = c == cp ? 0 : 255;
-      }
-      ++count_gt[cg];
-      ++count_pred[cp];
-    }
+  for (std::size_t i = 0; i < n; ++i) {
+    cg[i] = static_cast<std::uint8_t>(isClass(p_gt[i], cfg));
+    cp[i] = static_cast<std::uint8_t>(isClass(p_pred[i], cfg));
+    ++count_gt[cg[i]];
+    ++count_pred[cp[i]];
   }
   ImageSimilarity out;
   const double missing = rows + cols;  // H + W for a class missing from either map
-  // mean over the class-c cells of `from` (zeros of not_from) of dist.
-  auto meanOver = [&](const cv::Mat& not_from, const cv::Mat& dist, int count) {
-    double sum = 0;
-    for (int r = 0; r < rows; ++r) {
-      const std::uint8_t* m = not_from.ptr(r);
-      const float* d = dist.ptr<float>(r);
-      for (int x = 0; x < cols; ++x)
-        if (!m[x]) sum += d[x];
-    }
-    return sum / count;
+  // mean of dist over the class-c cells of `from`
+  auto meanOver = [&](const std::vector<std::uint8_t>& from, std::uint8_t c, int count) {
+    std::int64_t sum = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (from[i] == c) sum += dist[i];
+    return static_cast<double>(sum) / count;
   };
   for (int c = 0; c < 3; ++c) {
+    const auto uc = static_cast<std::uint8_t>(c);
     if (count_gt[c] == 0 || count_pred[c] == 0) {
       out.gt_to_pred[c] = missing;
       out.pred_to_gt[c] = missing;
     } else {
       // distance of every cell to pred's nearest class-c cell, averaged over gt's class-c cells
-      cv::distanceTransform(s.not_pred[c], s.dist, cv::DIST_L1, 3, CV_32F);
-      out.gt_to_pred[c] = meanOver(s.not_gt[c], s.dist, count_gt[c]);
-      cv::distanceTransform(s.not_gt[c], s.dist, cv::DIST_L1, 3, CV_32F);
-      out.pred_to_gt[c] = meanOver(s.not_pred[c], s.dist, count_pred[c]);
+      l1DistanceTransform(cp.data(), uc, rows, cols, dist.data());
+      out.gt_to_pred[c] = meanOver(cg, uc, count_gt[c]);
+      l1DistanceTransform(cg.data(), uc, rows, cols, dist.data());
+      out.pred_to_gt[c] = meanOver(cp, uc, count_pred[c]);
     }
     out.total += out.gt_to_pred[c] + out.pred_to_gt[c];
   }

@@ -27,8 +27,8 @@ struct ImageSimilarity {
 /// IS of one frame (PAPER.md, after Birk & Carpin): p(O) -> occupied (p >= 0.85),
 /// unknown (0.20 <= p < 0.85), free (p < 0.20); d(A->B, c) is the mean over A's class-c
 /// cells of the L1 distance in cells to B's nearest class-c cell, or H + W when A or B
-/// has no class-c cell. Uses L1 distance transforms (cv::distanceTransform, DIST_L1,
-/// which is exact), O(H W). `p_gt`, `p_pred`: rows x cols p(O) values.
+/// has no class-c cell. Uses exact L1 distance transforms (two passes, 4-neighbourhood),
+/// O(H W). `p_gt`, `p_pred`: rows x cols p(O) values.
 ImageSimilarity imageSimilarity(const float* p_gt, const float* p_pred, int rows, int cols,
                                 const core::MetricsConfig& cfg = {});
 /// The same by brute force, O((H W)^2): the reference the tests check the fast one against.
