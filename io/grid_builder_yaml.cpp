@@ -143,7 +143,7 @@ core::GridBuilderConfig loadGridBuilderConfig(const std::filesystem::path& f) {
   if (const YAML::Node n = root["ground"]; n.IsDefined()) {
     checkKeys(f, n, "ground",
               {"method", "sectors", "ring_width", "max_range", "seed_radius", "max_slope", "max_gap", "max_step",
-               "point_tolerance", "vertical_tolerance", "fixed_height_threshold"});
+               "point_tolerance", "vertical_spread", "vertical_tolerance", "fixed_height_threshold"});
     auto& g = c.ground;
     if (n["method"].IsDefined()) g.method = methodFrom(f, n["method"]);
     positiveInt(f, n, "sectors", g.sectors);
@@ -155,6 +155,7 @@ core::GridBuilderConfig loadGridBuilderConfig(const std::filesystem::path& f) {
     nonNegative(f, n, "max_gap", g.max_gap);
     nonNegative(f, n, "point_tolerance", g.point_tolerance);
     nonNegative(f, n, "vertical_tolerance", g.vertical_tolerance);
+    nonNegative(f, n, "vertical_spread", g.vertical_spread);
     read(f, n, "fixed_height_threshold", g.fixed_height_threshold);
     if (g.sectors < 3) throw Error(where(f, n["sectors"]) + ": key 'sectors' must be >= 3");
     if (!(g.max_range > g.ring_width)) throw Error(where(f, n) + ": 'max_range' must exceed 'ring_width'");
@@ -215,6 +216,7 @@ nlohmann::json gridBuilderToJson(const core::GridBuilderConfig& c) {
                  {"max_gap", g.max_gap},
                  {"max_step", g.max_step},
                  {"point_tolerance", g.point_tolerance},
+                 {"vertical_spread", g.vertical_spread},
                  {"vertical_tolerance", g.vertical_tolerance},
                  {"fixed_height_threshold", g.fixed_height_threshold}};
   nlohmann::json noise = {{"enabled", c.noise.enabled},

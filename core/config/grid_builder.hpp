@@ -21,14 +21,15 @@ struct GroundRemovalConfig {
   // Polar height grid (region growing).
   int sectors = 360;                 ///< azimuth sectors of the polar grid [-]
   double ring_width = 0.5;           ///< radial size of a polar cell [m]
-  double max_range = 40.0;  ///< polar grid radius; points beyond are judged against their sector's
-                            ///< last ring and do not shape it [m]
+  double max_range = 40.0;           ///< polar grid radius; points beyond are judged against their sector's
+                                     ///< last ring and do not shape it [m]
   double seed_radius = 3.0;          ///< rings inside this radius are seeded at the ego's ground (z = 0) [m]
-  double max_slope = 0.15;           ///< ground may rise/fall this much per metre between cells [m/m]
+  double max_slope = 0.05;           ///< ground may rise/fall this much per metre between cells [m/m]
   double max_gap = 8.0;              ///< the slope allowance covers at most this distance without ground [m]
   double max_step = 0.20;            ///< plus this step between neighbouring cells (curbs ~0.15 m) [m]
   double point_tolerance = 0.22;     ///< a point is ground if z <= local ground height + this [m]
-  double vertical_tolerance = 0.10;  ///< the same in cells whose returns span > max_step (walls, cars) [m]
+  double vertical_spread = 0.40;     ///< a polar cell whose returns span more than this is vertical structure [m]
+  double vertical_tolerance = 0.05;  ///< point tolerance in cells of vertical structure (walls, cars) [m]
   // Fixed height threshold (kFixedHeight).
   double fixed_height_threshold = 0.25;  ///< z below this is ground [m]
 };

@@ -72,12 +72,14 @@ class RegionGrowing final : public GroundRemover {
     //    neighbouring sector's previous ring. The slope allowance covers the distance
     //    since the last observed ground (capped at max_gap), and only cells without
     //    vertical structure get it: a cell whose returns span more than max_step
-    //    vertically (a wall or a car's face seen without ground in front) must be within
+    //    vertically by more than vertical_spread (a wall or a car's face seen without ground
+    //    in front) must be within
     //    max_step of the reference. Rejected or empty cells carry their sector's
     //    estimate outwards.
     const float rw = static_cast<float>(cfg_.ring_width);
     const float step = static_cast<float>(cfg_.max_step), slope = static_cast<float>(cfg_.max_slope);
     const float max_gap = static_cast<float>(cfg_.max_gap);
+    const float vspread = static_cast<float>(cfg_.vertical_spread);
     const int seed_rings = std::clamp(static_cast<int>(std::ceil(cfg_.seed_radius / cfg_.ring_width)), 1, rings_);
     for (int k = 0; k < rings_; ++k) {
       for (int s = 0; s < sectors_; ++s) {
@@ -96,7 +98,7 @@ class RegionGrowing final : public GroundRemover {
         const std::size_t prev = c - 1;
         bool accept = false;
         if (std::isfinite(mz)) {
-          const bool vertical = maxz_[c] - mz > step;
+          const bool vertical = maxz_[c] - mz > vspread;
           auto ok = [&](std::size_t j) {
             const float allowance = vertical ? 0.f : slope * std::min(gap_[j] + rw, max_gap);
             return std::fabs(mz - est_[j]) <= step + allowance;
@@ -129,7 +131,7 @@ class RegionGrowing final : public GroundRemover {
     for (std::size_t i = 0; i < n; ++i) {
       if (!geo.valid[i]) continue;
       const std::uint32_t c = cell_[i] & ~kFar;
-      const bool vertical = !(cell_[i] & kFar) && maxz_[c] - minz_[c] > step;
+      const bool vertical = !(cell_[i] & kFar) && maxz_[c] - minz_[c] > vspread;
       ground[i] = zs[i] <= est_[c] + (vertical ? vtol : tol);
     }
   }
