@@ -96,14 +96,22 @@ double lineLength(const std::vector<Vector3d>& p) {
   return s;
 }
 
-/// Point and unit direction at arc length s.
+/// Point and unit direction at arc length s (extrapolated straight beyond either end).
 std::pair<Vector3d, Vector2d> pointAt(const std::vector<Vector3d>& p, double s) {
+  if (s < 0.0 && p.size() >= 2) {
+    const Vector2d d = (p[1] - p[0]).head<2>().normalized();
+    return {p[0] + s * Vector3d(d.x(), d.y(), 0.0), d};
+  }
   double acc = 0;
   for (std::size_t i = 0; i + 1 < p.size(); ++i) {
     const double len = (p[i + 1] - p[i]).head<2>().norm();
     if (len < 1e-9) continue;
     if (acc + len >= s || i + 2 == p.size()) {
       const double t = std::clamp((s - acc) / len, 0.0, 1.0);
+      if (s > acc + len && i + 2 == p.size()) {  // past the end
+        const Vector2d d = (p[i + 1] - p[i]).head<2>() / len;
+        return {p[i + 1] + (s - acc - len) * Vector3d(d.x(), d.y(), 0.0), d};
+      }
       return {p[i] + t * (p[i + 1] - p[i]), (p[i + 1] - p[i]).head<2>() / len};
     }
     acc += len;
@@ -634,13 +642,15 @@ class Builder {
         const auto line = boundary(*outer, right_side);
         const double len = lineLength(line);
         Rng rng(hashKeys(seed_, hashString(id), right_side ? 21 : 22));
-        for (double pos = rng.uniform(0.0, 6.0); pos < len;) {
+        // Rows run a little past both ends of the edge so corner lots get buildings too
+        // (the keep-out raster stops them at the crossing streets).
+        for (double pos = rng.uniform(-14.0, -8.0); pos < len + 8.0;) {
           const double front = rng.uniform(10.0, 24.0), depth = rng.uniform(8.0, 18.0);
           const double setback = rng.uniform(3.0, 7.0),
                        height = rng.uniform(opt_.building_height_min_m, opt_.building_height_max_m);
           const double mid = pos + 0.5 * front;
           pos += front + rng.uniform(1.0, 6.0);
-          if (mid > len) break;
+          if (mid > len + 8.0) break;
           auto [p, d] = pointAt(line, mid);
           const Vector2d out_n = right_side ? Vector2d(d.y(), -d.x()) : Vector2d(-d.y(), d.x());
           const Vector2d centre = p.head<2>() + out_n * (setback + 0.5 * depth);
