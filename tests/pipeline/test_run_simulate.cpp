@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -46,27 +47,60 @@ const std::map<std::string, std::vector<std::string>> kPromises = {
 
 }  // namespace
 
+// Each bundled scenario, 200 frames through the runner (the traffic part only, so the
+// whole set stays fast): the promised classes appear, the ego stays, some cars are near it.
 class BundledScenario : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(BundledScenario, Runs200FramesWithThePromisedClasses) {
+  pipeline::RunnerOptions o;
+  o.frames = 200;
+  pipeline::ScenarioRunner r(kScenarios / (GetParam() + ".yaml"), o);
+  std::map<std::string, std::set<std::string>> seen;
+  std::set<std::string> near_cars;
+  double zmin = 1e9, zmax = -1e9;
+  while (!r.done()) {
+    const auto& ws = r.next();
+    const auto& ego = ws.egoAgent();
+    EXPECT_EQ(ego.id, r.egoId());
+    for (const auto& a : ws.agents) {
+      seen[std::string(core::agentClassName(a.cls))].insert(a.id);
+      if (!a.is_ego && a.cls == core::AgentClass::kCar && std::hypot(a.x - ego.x, a.y - ego.y) < 30.0) {
+        near_cars.insert(a.id);
+      }
+      zmin = std::min(zmin, a.z);
+      zmax = std::max(zmax, a.z);
+    }
+  }
+  EXPECT_EQ(r.frame(), 200);
+  for (const auto& cls : kPromises.at(GetParam())) EXPECT_GT(seen[cls].size(), 0u) << cls;
+  EXPECT_GT(near_cars.size(), 0u);
+  // arterial (a crest) and urban_grid (perturbed nodes) climb and dip.
+  if (GetParam() == "arterial" || GetParam() == "urban_grid") EXPECT_GT(zmax - zmin, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, BundledScenario,
+                         ::testing::Values("arterial", "intersection", "urban_grid", "roundabout",
+                                           "bus_truck_intersection", "highway_merge"));
+
+TEST(RunSimulate, WritesTracksAndSummary) {
   OutDir d;
   pipeline::SimulateOptions o;
-  o.scenario = kScenarios / (GetParam() + ".yaml");
+  o.scenario = kScenarios / "bus_truck_intersection.yaml";
   o.out = d.path / "run";
-  o.frames = 200;
+  o.frames = 60;
   const auto r = pipeline::runSimulate(o);
-  EXPECT_EQ(r.frames, 200);
+  EXPECT_EQ(r.frames, 60);
   ASSERT_TRUE(fs::is_regular_file(d.path / "run" / "tracks.csv"));
   const auto summary = nlohmann::json::parse(slurp(d.path / "run" / "summary.json"));
-  EXPECT_EQ(summary["frames"], 200);
+  EXPECT_EQ(summary["frames"], 60);
   EXPECT_EQ(summary["ego_id"], r.ego_id);
   EXPECT_TRUE(summary["timing_ms"].contains("sim_step"));
   EXPECT_TRUE(summary.contains("provenance"));
-  EXPECT_EQ(summary["config"]["name"], GetParam());
-  for (const auto& cls : kPromises.at(GetParam())) {
-    EXPECT_GT(summary["agents_per_class"][cls].get<int>(), 0) << cls;
-  }
-  EXPECT_GT(summary["agents_near_ego_per_class"]["car"].get<int>(), 0);
+  EXPECT_EQ(summary["config"]["name"], "bus_truck_intersection");
+  EXPECT_GT(summary["agents_per_class"]["car"].get<int>(), 0);
+  EXPECT_GT(summary["agents_per_class"]["other_vehicle"].get<int>(), 0);
+  EXPECT_GT(summary["agents_per_type"]["ogm_bus"].get<int>(), 0);
+  EXPECT_GT(summary["agents_per_type"]["ogm_truck"].get<int>(), 0);
 
   std::ifstream in(d.path / "run" / "tracks.csv");
   std::string line;
@@ -74,6 +108,7 @@ TEST_P(BundledScenario, Runs200FramesWithThePromisedClasses) {
   EXPECT_EQ(line, "step,time,id,class,x,y,z,yaw,length,width,height,speed,is_ego");
   std::set<int> ego_steps;
   const std::set<std::string> classes{"car", "other_vehicle", "bicyclist", "pedestrian"};
+  int last_step = -1;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
     std::stringstream ss(line);
@@ -81,40 +116,14 @@ TEST_P(BundledScenario, Runs200FramesWithThePromisedClasses) {
     while (std::getline(ss, field, ',')) f.push_back(field);
     ASSERT_EQ(f.size(), 13u) << line;
     EXPECT_TRUE(classes.count(f[3])) << line;
+    EXPECT_GE(std::stoi(f[0]), last_step);
+    last_step = std::stoi(f[0]);
     if (f[12] == "1") {
       EXPECT_TRUE(ego_steps.insert(std::stoi(f[0])).second) << line;
       EXPECT_EQ(f[2], r.ego_id);
     }
   }
-  EXPECT_EQ(ego_steps.size(), 200u);
-}
-
-INSTANTIATE_TEST_SUITE_P(Scenarios, BundledScenario,
-                         ::testing::Values("arterial", "intersection", "urban_grid", "roundabout",
-                                           "bus_truck_intersection", "highway_merge"));
-
-TEST(RunSimulate, ElevationScenariosClimbAndDip) {
-  // arterial (crest) and urban_grid (perturbed nodes) are not flat.
-  for (const char* s : {"arterial", "urban_grid"}) {
-    OutDir d;
-    pipeline::SimulateOptions o;
-    o.scenario = kScenarios / (std::string(s) + ".yaml");
-    o.out = d.path / "run";
-    o.frames = 20;
-    pipeline::runSimulate(o);
-    std::ifstream in(d.path / "run" / "tracks.csv");
-    std::string line;
-    std::getline(in, line);
-    double zmin = 1e9, zmax = -1e9;
-    while (std::getline(in, line)) {
-      std::stringstream ss(line);
-      std::string f;
-      for (int i = 0; i < 7; ++i) std::getline(ss, f, ',');
-      zmin = std::min(zmin, std::stod(f));
-      zmax = std::max(zmax, std::stod(f));
-    }
-    EXPECT_GT(zmax - zmin, 1.0) << s;
-  }
+  EXPECT_EQ(ego_steps.size(), 60u);
 }
 
 TEST(RunSimulate, UnimplementedStagesRefuseClearly) {
@@ -122,7 +131,7 @@ TEST(RunSimulate, UnimplementedStagesRefuseClearly) {
   pipeline::SimulateOptions o;
   o.scenario = kScenarios / "intersection.yaml";
   o.out = d.path / "run";
-  o.export_kitti = true;
+  o.render = true;
   EXPECT_THROW(pipeline::runSimulate(o), core::Error);
   EXPECT_FALSE(fs::exists(d.path / "run"));
 }
