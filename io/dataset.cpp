@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -654,6 +656,7 @@ struct DatasetWriter::Impl {
   std::array<h5::Dims, 6> row_dims;
   std::array<SplitSets, kNumSplits> splits;
   bool open = false;
+  bool in_memory = false;
 
   std::string who() const { return path.string(); }
   [[noreturn]] void fail(const std::string& what, const H5::Exception& e) const {
@@ -688,7 +691,7 @@ struct DatasetWriter::Impl {
   }
 };
 
-DatasetWriter::DatasetWriter(const fs::path& path, const DatasetAttributes& attrs, int deflate)
+DatasetWriter::DatasetWriter(const fs::path& path, const DatasetAttributes& attrs, int deflate, bool in_memory)
     : impl_(std::make_unique<Impl>()) {
   Impl& I = *impl_;
   I.path = path;
@@ -709,7 +712,21 @@ DatasetWriter::DatasetWriter(const fs::path& path, const DatasetAttributes& attr
   }
   I.deflate = deflate;
   I.row_dims = rowDims(attrs.grid, attrs.max_agents, attrs.sequence_length);
-  I.file = h5::createFile(path);
+  if (in_memory) {
+    // HDF5's core driver: the file lives in memory until close() writes it out in one go,
+    // so a full disk is a plain write error here instead of a half-closed HDF5 file.
+    h5::quiet();
+    try {
+      H5::FileAccPropList fapl;
+      fapl.setCore(1 << 20, false);
+      I.file = H5::H5File(path.string() + ".in-memory", H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
+    } catch (const H5::Exception& e) {
+      throw core::Error(path.string() + ": cannot create in-memory HDF5 file (" + h5msg(e) + ")");
+    }
+    I.in_memory = true;
+  } else {
+    I.file = h5::createFile(path);
+  }
   try {
     writeAttributes(I.file, I.attrs, deflate);
     for (Split s : kAllSplits) {
@@ -911,6 +928,7 @@ void DatasetWriter::close() {
   Impl& I = *impl_;
   if (!I.open) return;
   I.open = false;
+  std::vector<std::uint8_t> image;
   try {
     I.file.flush(H5F_SCOPE_GLOBAL);
     for (auto& S : I.splits) {
@@ -920,9 +938,30 @@ void DatasetWriter::close() {
       S.start_step.close();
       S.group.close();
     }
+    if (I.in_memory) {
+      const ssize_t n = H5Fget_file_image(I.file.getId(), nullptr, 0);
+      if (n < 0) throw core::Error(I.who() + ": cannot take the in-memory HDF5 image");
+      image.resize(static_cast<std::size_t>(n));
+      if (H5Fget_file_image(I.file.getId(), image.data(), image.size()) != n) {
+        throw core::Error(I.who() + ": cannot take the in-memory HDF5 image");
+      }
+    }
     I.file.close();
   } catch (const H5::Exception& e) {
     I.fail("closing", e);
+  }
+  if (I.in_memory) {
+    std::FILE* f = std::fopen(I.path.c_str(), "wb");
+    if (!f) throw core::Error(I.who() + ": cannot create file: " + std::strerror(errno));
+    const std::size_t w = std::fwrite(image.data(), 1, image.size(), f);
+    const int e1 = w == image.size() ? 0 : errno;
+    const int rc = std::fclose(f);
+    if (w != image.size() || rc != 0) {
+      std::error_code ec;
+      fs::remove(I.path, ec);
+      throw core::Error(I.who() + ": writing " + std::to_string(image.size()) + " bytes failed (" +
+                        std::strerror(e1 ? e1 : errno) + "; disk full?)");
+    }
   }
 }
 

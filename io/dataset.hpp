@@ -117,8 +117,11 @@ class DatasetReader;
 /// Every method throws core::Error naming the file on failure (disk full included).
 class DatasetWriter {
  public:
-  /// deflate: 0 (none) .. 9; 4 is the default trade-off.
-  DatasetWriter(const std::filesystem::path& path, const DatasetAttributes& attrs, int deflate = 4);
+  /// deflate: 0 (none) .. 9; 4 is the default trade-off. `in_memory`: build the file in
+  /// memory (HDF5 core driver) and write it to `path` only in close(), in one go; for
+  /// small files (a run's windows) whose write must fail cleanly on a full disk.
+  DatasetWriter(const std::filesystem::path& path, const DatasetAttributes& attrs, int deflate = 4,
+                bool in_memory = false);
   ~DatasetWriter();
   DatasetWriter(const DatasetWriter&) = delete;
   DatasetWriter& operator=(const DatasetWriter&) = delete;

@@ -4,6 +4,8 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
@@ -261,6 +263,24 @@ nlohmann::json GenerateResult::toJson() const {
           {"x_real_time", rt},
           {"stages", stages.toJson()},
           {"write_ms", write_ms}};
+}
+
+void requireFreeSpace(const fs::path& target, std::uintmax_t bytes) {
+  const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  const auto mib = [](std::uintmax_t b) { return std::to_string((b + (1 << 20) - 1) >> 20) + " MiB"; };
+  struct statvfs st {};
+  if (::statvfs(dir.c_str(), &st) == 0) {
+    const std::uintmax_t avail = static_cast<std::uintmax_t>(st.f_bavail) * st.f_frsize;
+    if (avail < bytes) {
+      throw core::Error(target.string() + ": needs about " + mib(bytes) + ", only " + mib(avail) + " free in " +
+                        dir.string() + " (disk full)");
+    }
+  }
+  rlimit lim{};
+  if (::getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY && lim.rlim_cur < bytes) {
+    throw core::Error(target.string() + ": needs about " + mib(bytes) + ", the file-size limit (ulimit -f) is " +
+                      mib(lim.rlim_cur) + " (disk full)");
+  }
 }
 
 fs::path partialDir(const fs::path& out) { return out.parent_path() / (out.filename().string() + ".partial"); }
@@ -789,7 +809,7 @@ GenerateResult generate(const GenerateOptions& o, const FrameSourceFactory& fact
             pa.extra["part_settings"] = settings_hash;
             pa.extra["part_slot"] = std::to_string(w.slot);
             w.part_tmp = partial / ("." + partName(w.slot) + ".tmp");
-            w.part = std::make_unique<io::DatasetWriter>(w.part_tmp, pa, o.deflate);
+            w.part = std::make_unique<io::DatasetWriter>(w.part_tmp, pa, o.deflate, /*in_memory=*/true);
           }
           w.part->appendEncoded(run.split, io::EncodedSequence::deserialize(payload, h.length));
           ++windows_done;
@@ -859,6 +879,9 @@ GenerateResult generate(const GenerateOptions& o, const FrameSourceFactory& fact
   report("joining", true);
   const auto t_join = Clock::now();
   {
+    std::uintmax_t bytes = 1 << 20;
+    for (int slot : res.slots) bytes += fs::file_size(partial / partName(slot), ec);
+    requireFreeSpace(out, bytes);
     io::DatasetWriter w(final_path.tmp(), attrs, o.deflate);
     for (io::Split split : io::kAllSplits) {
       for (int slot : res.slots) {

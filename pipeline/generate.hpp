@@ -181,7 +181,12 @@ struct GenerateResult {
 /// failures. On failure OUT is untouched and finished runs stay in OUT.partial/.
 GenerateResult generate(const GenerateOptions& opts, const FrameSourceFactory& source = simulatorFrameSource());
 
-/// Runs of OUT.partial that would be reused: path of the partial folder for OUT.
+/// OUT.partial: where generate keeps the finished runs (one HDF5 file each) and its
+/// settings until OUT is complete; --resume continues from it.
 std::filesystem::path partialDir(const std::filesystem::path& out);
+
+/// Throws core::Error "... (disk full)" when the folder of `target` has less than `bytes`
+/// free or the process's file-size limit (ulimit -f) is below it.
+void requireFreeSpace(const std::filesystem::path& target, std::uintmax_t bytes);
 
 }  // namespace ogm::pipeline

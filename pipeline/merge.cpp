@@ -132,6 +132,9 @@ MergeResult mergeShards(const MergeOptions& o) {
     attrs.provenance = prov.dump();
   } catch (const std::exception&) {
   }
+  std::uintmax_t bytes = 1 << 20;
+  for (const auto& s : shards) bytes += fs::file_size(s.path, ec);
+  requireFreeSpace(o.out, bytes);
   MergeResult res;
   res.out = o.out;
   res.shards = shards.size();
