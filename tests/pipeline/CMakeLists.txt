@@ -1,6 +1,8 @@
 file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 ogm_test(test_pipeline SOURCES ${srcs} LIBS ogm_pipeline LABELS unit)
-include(${CMAKE_CURRENT_SOURCE_DIR}/regression.cmake)  # regression suites (docs/REGRESSION.md)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regression.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/regression.cmake)  # regression suites (docs/REGRESSION.md)
+endif()
 
 # End to end: the real `ogmsim generate` / `merge` (SUMO -> LiDAR -> grids -> HDF5). The
 # CTest fixture `generate_real` makes one small dataset once per ctest run:
