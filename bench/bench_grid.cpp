@@ -33,6 +33,24 @@ void BM_GridBuilderSweep(benchmark::State& st) {
 }
 BENCHMARK(BM_GridBuilderSweep)->Unit(benchmark::kMillisecond);
 
+// Floor: one pass over the points computing each one's grid cell (what any grid
+// builder must at least do); the builder's figure is reported as a multiple of it.
+void BM_BarePointPass(benchmark::State& st) {
+  const core::LabeledCloud& c = sweep();
+  const core::GridSpec s;
+  std::vector<std::uint32_t> hits(s.cellCount());
+  const float inv = static_cast<float>(1.0 / s.resolution), h = 64.f;
+  for (auto _ : st) {
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const float r = h - c.y[i] * inv, col = h + c.x[i] * inv;
+      if (r >= 0.f && r < 128.f && col >= 0.f && col < 128.f && c.z[i] < 3.f)
+        ++hits[static_cast<std::size_t>(r) * 128 + static_cast<std::size_t>(col)];
+    }
+    benchmark::DoNotOptimize(hits.data());
+  }
+}
+BENCHMARK(BM_BarePointPass)->Unit(benchmark::kMillisecond);
+
 void BM_GroundRemoval(benchmark::State& st) {
   const core::LabeledCloud& c = sweep();
   auto remover = grid::makeGroundRemover(core::GroundRemovalConfig{});
