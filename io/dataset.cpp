@@ -718,7 +718,7 @@ DatasetWriter::DatasetWriter(const fs::path& path, const DatasetAttributes& attr
     h5::quiet();
     try {
       H5::FileAccPropList fapl;
-      fapl.setCore(1 << 20, false);
+      fapl.setCore(8 << 20, false);  // grow in 8 MiB steps (a run is a few MiB)
       I.file = H5::H5File(path.string() + ".in-memory", H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
     } catch (const H5::Exception& e) {
       throw core::Error(path.string() + ": cannot create in-memory HDF5 file (" + h5msg(e) + ")");
