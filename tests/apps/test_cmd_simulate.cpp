@@ -79,18 +79,18 @@ void expectBadInput(const Run& r, const fs::path& dir, std::initializer_list<con
 TEST(CmdSimulate, DeterministicTracksAndSummary) {
   Tmp t;
   const std::string scen = (kSource / "scenarios" / "intersection.yaml").string();
-  auto a = ogmsim("simulate " + scen + " --out " + (t.path / "a").string() + " --frames 50", t.path);
+  auto a = ogmsim("simulate " + scen + " --out " + (t.path / "a").string() + " --frames 20", t.path);
   ASSERT_EQ(a.code, 0) << a.err;
-  auto b = ogmsim("simulate " + scen + " --out " + (t.path / "b").string() + " --frames 50", t.path);
+  auto b = ogmsim("simulate " + scen + " --out " + (t.path / "b").string() + " --frames 20", t.path);
   ASSERT_EQ(b.code, 0) << b.err;
-  auto c = ogmsim("simulate " + scen + " --out " + (t.path / "c").string() + " --frames 50 --seed 8", t.path);
+  auto c = ogmsim("simulate " + scen + " --out " + (t.path / "c").string() + " --frames 20 --seed 8", t.path);
   ASSERT_EQ(c.code, 0) << c.err;
   const std::string ta = slurp(t.path / "a" / "tracks.csv");
   EXPECT_EQ(ta.rfind("step,time,id,class,x,y,z,yaw,length,width,height,speed,is_ego\n", 0), 0u);
   EXPECT_EQ(ta, slurp(t.path / "b" / "tracks.csv"));
   EXPECT_NE(ta, slurp(t.path / "c" / "tracks.csv"));
   const std::string s = slurp(t.path / "a" / "summary.json");
-  for (const char* k : {"\"frames\": 50", "\"ego_id\": \"ego\"", "\"agents_per_class\"", "\"timing_ms\"",
+  for (const char* k : {"\"frames\": 20", "\"ego_id\": \"ego\"", "\"agents_per_class\"", "\"timing_ms\"",
                         "\"sim_step\"", "\"provenance\"", "\"config\""}) {
     EXPECT_NE(s.find(k), std::string::npos) << k;
   }

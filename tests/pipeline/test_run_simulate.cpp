@@ -75,7 +75,9 @@ TEST_P(BundledScenario, Runs200FramesWithThePromisedClasses) {
   for (const auto& cls : kPromises.at(GetParam())) EXPECT_GT(seen[cls].size(), 0u) << cls;
   EXPECT_GT(near_cars.size(), 0u);
   // arterial (a crest) and urban_grid (perturbed nodes) climb and dip.
-  if (GetParam() == "arterial" || GetParam() == "urban_grid") EXPECT_GT(zmax - zmin, 1.0);
+  if (GetParam() == "arterial" || GetParam() == "urban_grid") {
+    EXPECT_GT(zmax - zmin, 1.0);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenarios, BundledScenario,
