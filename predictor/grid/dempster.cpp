@@ -35,12 +35,27 @@ void fuseGrid(const core::EvidentialGrid& prior, const core::EvidentialGrid& mea
   post.occ.resize(n);
   post.free.resize(n);
   if (conflict) conflict->assign(n, 0.f);
+  // The same arithmetic as age() + combine(), written out so the loop vectorises.
+  const float* po = prior.occ.data();
+  const float* pf = prior.free.data();
+  const float* zo = meas.occ.data();
+  const float* zf = meas.free.data();
+  float* oo = post.occ.data();
+  float* of = post.free.data();
+  float* kk = conflict ? conflict->data() : nullptr;
   for (std::size_t i = 0; i < n; ++i) {
-    float k = 0.f;
-    const Mass m = combine(age({prior.occ[i], prior.free[i]}, alpha), {meas.occ[i], meas.free[i]}, &k);
-    post.occ[i] = m.occ;
-    post.free[i] = m.free;
-    if (conflict) (*conflict)[i] = k;
+    const float ao = std::min(alpha * po[i], 1.f - pf[i]), af = std::min(alpha * pf[i], 1.f - po[i]);
+    const float au = 1.f - ao - af, bu = 1.f - zo[i] - zf[i];
+    const float k = af * zo[i] + ao * zf[i];
+    const float norm = 1.f - k;
+    const bool total = norm <= 1e-6f;
+    const float inv = 1.f / (total ? 1.f : norm);
+    float mo = (ao * bu + au * zo[i] + ao * zo[i]) * inv, mf = (af * bu + au * zf[i] + af * zf[i]) * inv;
+    mo = std::clamp(mo, 0.f, 1.f);
+    mf = std::clamp(mf, 0.f, 1.f - mo);
+    oo[i] = total ? zo[i] : mo;
+    of[i] = total ? zf[i] : mf;
+    if (kk) kk[i] = k;
   }
 }
 
