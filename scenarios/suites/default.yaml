@@ -1,0 +1,103 @@
+# The default regression suite (docs/REGRESSION.md): every bundled scenario through
+# SUMO -> LiDAR -> grid builder (-> predictor), with pipeline, golden and determinism
+# checks. Bounds were set from the values over 5 seeds (`ogmsim regress --seed-offset
+# 0..4`, docs/REGRESSION.md "Margins and spreads") with room to spare, so reruns with
+# other seeds pass; the planted faults (scripts/regression-power) move their checks far
+# outside them.
+name: default
+description: Bundled scenarios through the whole pipeline; pipeline, golden and determinism checks
+models:
+  # Until the shipped models of issue 9 exist in assets/models/, CTest and scripts/demo
+  # train a stand-in with scripts/regression-model (predictor/configs/tiny.yaml) and
+  # point OGM_REGRESSION_MODELS at it.
+  ours: ${OGM_REGRESSION_MODELS:-../../assets/models}/ours.h5
+defaults:
+  frames: 60
+  timeout: 300
+cases:
+  - name: intersection
+    scenario: ../intersection.yaml
+    checks:
+      - {type: agent_count, class: all, min: 1.5, max: 15}
+      - {type: agent_count, class: pedestrian, min: 0.2}
+      - {type: points, class: pedestrian, min: 0.0005}
+      - {type: points, class: road, min: 0.18, max: 0.45}
+      - {type: points, class: others, max: 0.0001}
+      - {type: cells, class: road, min: 0.08, max: 0.35}
+      - {type: cells, class: unobserved, min: 0.35, max: 0.8}
+      - {type: cells, class: others, max: 0.0001}
+      - {type: cells, class: certain, min: 0.85}
+      - {type: ground_removal, quantity: precision, min: 0.9}
+      - {type: ground_removal, quantity: recall, min: 0.9}
+      - {type: ground_removal, quantity: height, min: -0.2, max: 0.2}
+      - {type: agent_occupancy, class: all, min: 0.6}
+  - name: roundabout
+    scenario: ../roundabout.yaml
+    checks:
+      - {type: agent_count, class: all, min: 0.5, max: 15}
+      - {type: points, class: road, min: 0.18, max: 0.45}
+      - {type: points, class: others, max: 0.0001}
+      - {type: cells, class: road, min: 0.08, max: 0.3}
+      - {type: cells, class: unobserved, min: 0.35, max: 0.8}
+      - {type: cells, class: certain, min: 0.8}
+      - {type: ground_removal, quantity: precision, min: 0.9}
+      - {type: ground_removal, quantity: recall, min: 0.9}
+      - {type: agent_occupancy, class: all, min: 0.55}
+  - name: arterial
+    scenario: ../arterial.yaml
+    checks:
+      - {type: agent_count, class: car, min: 3, max: 20}
+      - {type: points, class: car, min: 0.03}
+      - {type: points, class: others, max: 0.0001}
+      - {type: cells, class: road, min: 0.07, max: 0.25}
+      - {type: cells, class: unobserved, min: 0.4, max: 0.85}
+      - {type: cells, class: certain, min: 0.85}
+      - {type: ground_removal, quantity: precision, min: 0.88}
+      - {type: ground_removal, quantity: recall, min: 0.9}
+      - {type: agent_occupancy, class: all, min: 0.75}
+  - name: highway_merge
+    scenario: ../highway_merge.yaml
+    checks:
+      - {type: agent_count, class: all, min: 0.1, max: 6}
+      - {type: points, class: road, min: 0.04, max: 0.12}
+      - {type: points, class: others, max: 0.0001}
+      - {type: cells, class: road, min: 0.025, max: 0.08}
+      - {type: cells, class: unobserved, min: 0.4, max: 0.85}
+      - {type: cells, class: certain, min: 0.65}
+      - {type: ground_removal, quantity: precision, min: 0.9}
+      - {type: ground_removal, quantity: recall, min: 0.72}
+      - {type: agent_occupancy, class: all, min: 0.15}
+  - name: urban_grid
+    scenario: ../urban_grid.yaml
+    checks:
+      - {type: agent_count, class: pedestrian, min: 0.2}
+      - {type: points, class: pedestrian, min: 0.0003}
+      - {type: points, class: others, max: 0.0001}
+      - {type: cells, class: road, min: 0.07, max: 0.22}
+      - {type: cells, class: unobserved, min: 0.45, max: 0.85}
+      - {type: cells, class: certain, min: 0.65}
+      - {type: ground_removal, quantity: precision, min: 0.9}
+      - {type: ground_removal, quantity: recall, min: 0.9}
+      - {type: agent_occupancy, class: all, min: 0.5}
+  - name: bus_truck_intersection
+    scenario: ../bus_truck_intersection.yaml
+    checks:
+      - {type: agent_count, class: other_vehicle, min: 0.2}
+      - {type: points, class: other_vehicle, min: 0.03}
+      - {type: points, class: others, max: 0.0001}
+      - {type: cells, class: road, min: 0.1, max: 0.35}
+      - {type: cells, class: unobserved, min: 0.35, max: 0.8}
+      - {type: cells, class: certain, min: 0.75}
+      - {type: ground_removal, quantity: precision, min: 0.88}
+      - {type: ground_removal, quantity: recall, min: 0.9}
+      - {type: agent_occupancy, class: all, min: 0.3}
+  - name: determinism
+    scenario: ../roundabout.yaml
+    frames: 30
+    checks:
+      - {type: determinism}
+  - name: golden
+    checks:
+      - {type: golden_grid, scene: street, file: ../../assets/golden/regression/street_eogm.npy, tolerance: 1.0e-5}
+      - {type: golden_render, input: ../../assets/golden/regression/inputs/street_eogm_last.npy, cell_px: 2,
+         file: ../../assets/golden/regression/street_eogm_last.png}

@@ -1,0 +1,121 @@
+// `ogmsim regress` end to end on a small suite: one process per case, a crash, a timeout,
+// a missing scenario and a malformed bound fail only their case; golden files are
+// written by --update-golden, then compared, and a changed golden fails with diff images.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Result {
+  int code;
+  std::string out;
+};
+Result run(const std::string& args, const std::string& env = "") {
+  const std::string cmd = env + " " + std::string(OGMSIM_BIN) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+std::string slurp(const fs::path& f) {
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+const fs::path kDir = fs::path(OGM_BINARY_DIR) / "test_regress_runner";
+const std::string kScenario = std::string(OGM_SOURCE_DIR) + "/scenarios/intersection.yaml";
+const std::string kInput = std::string(OGM_SOURCE_DIR) + "/assets/golden/regression/inputs/street_eogm_last.npy";
+
+fs::path suite(const std::string& golden_dir) {
+  fs::create_directories(kDir);
+  const fs::path f = kDir / "suite.yaml";
+  std::ofstream(f) << "name: mini\ncases:\n"
+                      "  - name: golden\n    checks:\n"
+                      "      - {type: golden_grid, scene: street, file: "
+                   << golden_dir
+                   << "/street.npy}\n"
+                      "      - {type: golden_render, input: "
+                   << kInput << ", file: " << golden_dir
+                   << "/street.png}\n"
+                      "  - name: missing_scenario\n    scenario: /nonexistent/scenario.yaml\n"
+                      "    checks: [{type: agent_count, class: car, min: 1}]\n"
+                      "  - name: malformed\n    scenario: "
+                   << kScenario
+                   << "\n"
+                      "    checks: [{type: cells, class: road, min: 0.5, max: 0.1}]\n"
+                      "  - name: abort\n    scenario: "
+                   << kScenario
+                   << "\n    checks: [{type: determinism}]\n"
+                      "  - name: slow\n    scenario: "
+                   << kScenario
+                   << "\n    frames: 200\n    timeout: 2\n"
+                      "    checks: [{type: determinism}]\n";
+  return f;
+}
+}  // namespace
+
+TEST(RegressRunner, BadCasesFailAloneGoldenUpdateThenCompare) {
+  const fs::path golden = kDir / "golden";
+  fs::remove_all(golden);
+  const fs::path s = suite(golden.string());
+  const fs::path out = kDir / "out";
+
+  // The golden case alone with --update-golden writes its files and passes.
+  auto r = run("regress " + s.string() + " --case golden --update-golden --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(fs::exists(golden / "street.npy"));
+  EXPECT_TRUE(fs::exists(golden / "street.png"));
+  EXPECT_NE(r.out.find("new"), std::string::npos) << r.out;
+
+  // Everything: the golden case passes, the four others fail, each with its own message.
+  r = run("regress " + s.string() + " --jobs 2 --out " + out.string() + " --junit " + (kDir / "j.xml").string(),
+          "OGM_REGRESS_TEST_ABORT=abort");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("1/5 cases passed"), std::string::npos) << r.out;
+  const std::string x = slurp(kDir / "j.xml");
+  EXPECT_NE(x.find("/nonexistent/scenario.yaml"), std::string::npos) << x;
+  EXPECT_NE(x.find("min 0.5"), std::string::npos) << x;
+  EXPECT_NE(x.find("killed by signal 6"), std::string::npos) << x;
+  EXPECT_NE(x.find("timed out"), std::string::npos) << x;
+  EXPECT_NE(x.find("name=\"golden_grid.street\""), std::string::npos) << x;
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_FALSE(summary["passed"].get<bool>());
+  EXPECT_TRUE(summary["cases"][0]["passed"].get<bool>());
+  EXPECT_TRUE(fs::exists(out / "index.html"));
+
+  // A golden image that no longer matches fails with actual / expected / diff images.
+  { std::ofstream f(golden / "street.png", std::ios::binary | std::ios::trunc); }
+  fs::copy_file(kInput, golden / "street.npy", fs::copy_options::overwrite_existing);  // wrong shape
+  r = run("regress " + s.string() + " --case golden --out " + out.string());
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("golden_grid.street"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("golden_render.street"), std::string::npos) << r.out;
+
+  // Unknown case names are a usage error (exit 2), not a failed suite.
+  r = run("regress " + s.string() + " --case nope --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("no case named 'nope'"), std::string::npos) << r.out;
+}
+
+TEST(RegressRunner, ValidateChecksSuitesWithoutRunning) {
+  const fs::path s = suite((kDir / "no-golden-here").string());
+  auto r = run("validate " + s.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("missing_scenario"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("golden file"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("malformed"), std::string::npos) << r.out;
+  r = run("validate " + std::string(OGM_SOURCE_DIR) + "/scenarios/suites/default.yaml",
+          "OGM_REGRESSION_MODELS=" + std::string(OGM_SOURCE_DIR) + "/nonexistent");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("checkpoint"), std::string::npos) << r.out;
+}
