@@ -1,6 +1,6 @@
 # cpu.yaml: the paper's method sized for a 2-core CPU box (docs/MODEL.md "Configs").
 # Budget per module: 10,000 stage-1 + 2,500 stage-2 sequence passes in <= 3 h on 2
-# cores. Stack sizes (2, 16, 32, 64) (the paper's (2, 48, 96, 192) divided by 3) keep
+# cores. Occupancy stack sizes (2, 16, 32, 64) (the paper's (2, 48, 96, 192) divided by 3) keep
 # 4 layers, so the top layer still sees 16 x 16 cells (5.3 m) of a 128 x 128 grid;
 # measured sizes and times are in docs/PERFORMANCE.md (model section).
 frames: 20
@@ -11,7 +11,10 @@ occupancy:
   pixel_max: 1.0
   gate_activation: hard_sigmoid
 semantic:
-  stack_sizes: [12, 16, 32, 64]   # first entry = K, set from `labels`
+  # first entry = K, set from `labels`. Narrower than the occupancy module: its layer 0
+  # is fixed by K (R_0 = K, E_0 = 2K channels at 128 x 128), and at (K, 16, 32, 64) it
+  # measured 1.78 s CPU per training sequence, over the 3-hour budget on 2 cores.
+  stack_sizes: [12, 12, 24, 48]
   layer_loss_weights: [1, 0, 0, 0]
 double_prong:
   static:
