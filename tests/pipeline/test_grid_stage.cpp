@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -124,4 +125,24 @@ TEST(GridStage, GridFromTheKittiExportEqualsTheInMemoryGrid) {
     for (std::size_t i = 0; i < a.smgm.ids.size(); ++i) smgm += a.smgm.ids[i] != b.smgm.ids[i];
     EXPECT_LE(smgm, 40u) << t;
   }
+}
+
+// urban_grid is the bundled scenario with elevation (nodes perturbed by up to 1.5 m): a
+// fixed height threshold misses the 0.95 bar there, the region growing holds it.
+TEST(GridStage, FixedThresholdFailsOnTheElevatedScenarioWhereRegionGrowingHolds) {
+  TmpDir tmp;
+  simulate(tmp.path / "run", "urban_grid", 5, true);
+  std::ofstream(tmp.path / "fixed.yaml") << "ground:\n  method: fixed_height\n";
+  pipeline::GridKittiOptions o;
+  o.kitti = tmp.path / "run" / "kitti" / "sequences" / "00";
+  o.out = tmp.path / "fixed.h5";
+  o.grid = (tmp.path / "fixed.yaml").string();
+  const auto fixed = pipeline::runGridKitti(o).summary["ground_removal"];
+  o.out = tmp.path / "rg.h5";
+  o.grid = "default";
+  const auto rg = pipeline::runGridKitti(o).summary["ground_removal"];
+  EXPECT_EQ(fixed["method"], "fixed_height");
+  EXPECT_LT(std::min(fixed["precision"].get<double>(), fixed["recall"].get<double>()), 0.95) << fixed.dump();
+  EXPECT_GE(rg["precision"].get<double>(), 0.95) << rg.dump();
+  EXPECT_GE(rg["recall"].get<double>(), 0.95) << rg.dump();
 }
