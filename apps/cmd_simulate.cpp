@@ -32,8 +32,9 @@ const bool registered = registerCommand(
            ->check(CLI::PositiveNumber);
        sub.add_option("--ego", a->ego, "Ego vehicle: a SUMO vehicle id, or 'auto' (default: the scenario's choice)");
        auto* seed = sub.add_option("--seed", a->seed, "Seed for demand and SUMO (default: the scenario's)");
-       sub.add_flag("--export-kitti", a->export_kitti, "Also write SemanticKITTI sweeps (needs the LiDAR stage)");
-       sub.add_flag("--render", a->render, "Also write renders (needs the render stage)");
+       sub.add_flag("--export-kitti", a->export_kitti, "Also write SemanticKITTI sweeps to DIR/kitti/sequences/00");
+       sub.add_flag("--render", a->render,
+                    "Also write DIR/renders/{eogm,smgm,scene}_NNNNNN.png per frame (OSMesa, headless)");
        return [a, seed] {
          pipeline::SimulateOptions o;
          o.scenario = a->scenario;

@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "eval/frame_renders.hpp"
 #include "io/atomic.hpp"
 #include "io/grid_builder_yaml.hpp"
 #include "io/kitti.hpp"
@@ -185,8 +186,6 @@ std::string tracksCsvRows(const core::WorldState& ws, int step) {
 // slot in beside the tracks stage and report their own timing_ms entry.
 
 SimulateResult runSimulate(const SimulateOptions& o) {
-  // Flags whose stage has not landed yet: refuse rather than silently doing nothing.
-  if (o.render) throw Error("simulate: --render is not available yet (the render stage is not built)");
   if (o.out.empty()) throw Error("simulate: --out DIR is required");
 
   // Output: everything goes to a temporary folder beside DIR, renamed at the very end.
@@ -225,6 +224,15 @@ SimulateResult runSimulate(const SimulateOptions& o) {
   GridStage grid_stage(io::resolveGridBuilderConfig(runner.config().grid), dir.tmp() / "grids.h5",
                        runner.config().source.string());
 
+  // Stage: render (setup): --render writes DIR/renders/{eogm,smgm,scene}_NNNNNN.png per
+  // frame through OSMesa; a missing OSMesa is a clear error before any frame runs.
+  std::optional<eval::Renderer> renderer;
+  if (o.render) {
+    renderer.emplace();
+    fs::create_directories(dir.tmp() / "renders", ec);
+    if (ec) throw Error("simulate: cannot create " + (dir.tmp() / "renders").string() + ": " + ec.message());
+  }
+
   while (!runner.done()) {
     // Stage: sim_step
     const core::WorldState& ws = runner.next();
@@ -248,9 +256,16 @@ SimulateResult runSimulate(const SimulateOptions& o) {
     }
     prev_ws = ws;
     // Stage: grid: sweep -> fused eOGM, SMGM, dynamic mask, agents (ego frame) -> grids.h5.
-    grid_stage.add(cloud, ws);
+    const core::Frame& frame = grid_stage.add(cloud, ws);
     times.add("grid", grid_stage.lastMs());
     times.add("grid_write", grid_stage.lastWriteMs());
+
+    // Stage: render: the frame's eOGM, SMGM and 3-D chase view.
+    if (renderer) {
+      const auto t_render = Clock::now();
+      eval::writeFrameRenders(*renderer, frame, &cloud, dir.tmp() / "renders", ws.step);
+      times.add("render", msSince(t_render));
+    }
 
     if (o.progress) o.progress(ws.step, runner.frames());
   }
@@ -286,7 +301,8 @@ SimulateResult runSimulate(const SimulateOptions& o) {
   }
   nlohmann::json ppc = nlohmann::json::object();
   for (int c = 0; c < core::kNumFineClasses; ++c)
-    ppc[std::string(core::fineClassName(static_cast<core::FineClass>(c)))] = points_per_class[static_cast<std::size_t>(c)];
+    ppc[std::string(core::fineClassName(static_cast<core::FineClass>(c)))] =
+        points_per_class[static_cast<std::size_t>(c)];
   summary["points_per_class"] = ppc;
   summary["lidar"] = {{"sensor", sensor.preset},
                       {"rays_per_sweep", lidar.sensor().rays()},
@@ -302,6 +318,7 @@ SimulateResult runSimulate(const SimulateOptions& o) {
     g["file"] = "grids.h5";
     summary["grid"] = g;
   }
+  if (renderer) summary["renders"] = {{"dir", "renders"}, {"frames", runner.frame()}, {"gl", renderer->glVersion()}};
   summary["provenance"] = provenance();
   summary["config"] = io::scenarioToJson(runner.config());
   {

@@ -209,7 +209,11 @@ TEST_F(CmdSimulateBadInput, SumoRejectsAnOption) {
   check(f.string(), {"SUMO", "no-such-option"});
 }
 
-TEST_F(CmdSimulateBadInput, UnbuiltStageRefuses) { check(scen + " --render", {"--render"}); }
+TEST_F(CmdSimulateBadInput, RenderWithoutOSMesa) {
+  ::setenv("OGM_OSMESA_LIBRARY", "/nonexistent/libOSMesa.so", 1);  // inherited by the child
+  check(scen + " --frames 2 --render", {"OSMesa"});
+  ::unsetenv("OGM_OSMESA_LIBRARY");
+}
 
 TEST_F(CmdSimulateBadInput, MissingScenario) { check((t.path / "nope.yaml").string(), {"nope.yaml"}); }
 

@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -128,15 +129,26 @@ TEST(RunSimulate, WritesTracksAndSummary) {
   EXPECT_EQ(ego_steps.size(), 60u);
 }
 
-TEST(RunSimulate, UnimplementedStagesRefuseClearly) {
+TEST(RunSimulate, RenderWritesOneImageSetPerFrame) {
   OutDir d;
   pipeline::SimulateOptions o;
   o.scenario = kScenarios / "intersection.yaml";
   o.out = d.path / "run";
+  o.frames = 3;
   o.render = true;
-  EXPECT_THROW(pipeline::runSimulate(o), core::Error);
-  EXPECT_FALSE(fs::exists(d.path / "run"));
+  const auto r = pipeline::runSimulate(o);
+  for (int i = 0; i < 3; ++i) {
+    char name[32];
+    for (const char* kind : {"eogm", "smgm", "scene"}) {
+      std::snprintf(name, sizeof name, "%s_%06d.png", kind, i);
+      EXPECT_GT(fs::file_size(d.path / "run" / "renders" / name), 1000u) << name;
+    }
+  }
+  EXPECT_EQ(r.summary["renders"]["frames"], 3);
 }
+
+// A missing OSMesa is tested on the real binary (tests/apps/test_cmd_simulate.cpp): the
+// renderer loads libOSMesa once per process, so it cannot be unloaded here.
 
 TEST(RunSimulate, FailedRunLeavesNoOutput) {
   OutDir d;
