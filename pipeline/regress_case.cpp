@@ -513,6 +513,7 @@ void goldenGridCheck(CheckResult& r, const core::CheckConfig& k, const FaultSet&
       }
     }
     if (o.log) o.log("golden " + k.file.string() + ": " + change);
+    fs::create_directories(k.file.parent_path());
     if (change != "unchanged") writeNpy(k.file, actual);
     r.pass = true;
     r.value = 0;
@@ -594,6 +595,7 @@ void goldenRenderCheck(CheckResult& r, const core::CheckConfig& k, const CaseRun
       change = g.bad_fraction == 0 && !g.size_mismatch ? "unchanged" : g.message;
     }
     if (o.log) o.log("golden " + k.file.string() + ": " + change);
+    fs::create_directories(k.file.parent_path());
   }
   if (!o.update_golden && !fs::exists(k.file, ec)) {
     r = errorResult(k, r.name + ": golden image " + k.file.string() + " is missing (run with --update-golden)");

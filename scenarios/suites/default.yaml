@@ -1,23 +1,31 @@
 # The default regression suite (docs/REGRESSION.md): every bundled scenario through
-# SUMO -> LiDAR -> grid builder (-> predictor), with pipeline, golden and determinism
-# checks. Bounds were set from the values over 5 seeds (`ogmsim regress --seed-offset
+# SUMO -> LiDAR -> grid builder -> predictor, with pipeline, predictor, golden and
+# determinism checks. Bounds were set from the values over 5 seeds (`ogmsim regress --seed-offset
 # 0..4`, docs/REGRESSION.md "Margins and spreads") with room to spare, so reruns with
 # other seeds pass; the planted faults (scripts/regression-power) move their checks far
 # outside them.
 name: default
-description: Bundled scenarios through the whole pipeline; pipeline, golden and determinism checks
+description: Bundled scenarios through the whole pipeline; pipeline, predictor, golden and determinism checks
 models:
   # Until the shipped models of issue 9 exist in assets/models/, CTest and scripts/demo
   # train a stand-in with scripts/regression-model (predictor/configs/tiny.yaml) and
-  # point OGM_REGRESSION_MODELS at it.
+  # point OGM_REGRESSION_MODELS at it. That stand-in is barely trained (its MSE is about
+  # that of an untrained model), so the predictor bounds below are absolute sanity
+  # bounds (MSE of p(O) <= 0.24: an all-unknown prediction scores about 0.16, inverted
+  # occupancy far more); ratio-to-persistence and object-persistence bounds come with
+  # the shipped models (docs/REGRESSION.md).
   ours: ${OGM_REGRESSION_MODELS:-../../assets/models}/ours.h5
 defaults:
   frames: 60
+  stride: 20      # 60 frames = 3 windows of 20 for the cases with predictor checks
   timeout: 300
 cases:
   - name: intersection
     scenario: ../intersection.yaml
+    sequences: 3
+    model: ours
     checks:
+      - {type: metric, metric: mse, max: 0.24}
       - {type: agent_count, class: all, min: 1.5, max: 15}
       - {type: agent_count, class: pedestrian, min: 0.2}
       - {type: points, class: pedestrian, min: 0.0005}
@@ -33,7 +41,10 @@ cases:
       - {type: agent_occupancy, class: all, min: 0.6}
   - name: roundabout
     scenario: ../roundabout.yaml
+    sequences: 3
+    model: ours
     checks:
+      - {type: metric, metric: mse, max: 0.24}
       - {type: agent_count, class: all, min: 0.5, max: 15}
       - {type: points, class: road, min: 0.18, max: 0.45}
       - {type: points, class: others, max: 0.0001}
@@ -69,7 +80,10 @@ cases:
       - {type: agent_occupancy, class: all, min: 0.15}
   - name: urban_grid
     scenario: ../urban_grid.yaml
+    sequences: 3
+    model: ours
     checks:
+      - {type: metric, metric: mse, max: 0.24}
       - {type: agent_count, class: pedestrian, min: 0.2}
       - {type: points, class: pedestrian, min: 0.0003}
       - {type: points, class: others, max: 0.0001}

@@ -53,7 +53,7 @@ TEST(RegressJunit, OneTestcasePerCheckWithFailureMessageAndProvenance) {
       << x;
   EXPECT_NE(x.find("<property name=\"limit\" value=\"0.032\"/>"), std::string::npos) << x;
   EXPECT_NE(x.find("<property name=\"provenance.git\" value=\"abc\"/>"), std::string::npos) << x;
-  EXPECT_NE(x.find("<error message=\"case 'boom' process killed by signal 6 (Aborted)\" type=\"crash\">"),
+  EXPECT_NE(x.find("<error message=\"case &apos;boom&apos; process killed by signal 6 (Aborted)\" type=\"crash\">"),
             std::string::npos)
       << x;
   // Balanced tags.

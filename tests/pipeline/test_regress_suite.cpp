@@ -25,7 +25,8 @@ const std::string kScenario = std::string(OGM_SOURCE_DIR) + "/scenarios/intersec
 
 TEST(RegressSuite, ParsesCasesChecksAndDefaults) {
   const auto f = writeSuite("ok.yaml", R"(name: s
-models: {m: ${OGM_TEST_UNSET_VAR:-models}/x.h5}
+models:
+  m: ${OGM_TEST_UNSET_VAR:-models}/x.h5
 defaults: {frames: 40, sequences: 2, model: m}
 cases:
   - name: a
@@ -88,9 +89,10 @@ TEST(RegressSuite, RejectsBadBoundsAndPredictorChecksWithoutModel) {
   EXPECT_NE(one("{type: cells, class: road, min: 2, max: 1}").find("min"), std::string::npos);
   EXPECT_NE(one("{type: cells, class: roads, min: 0}").find("unknown SMGM class or eOGM state 'roads'"),
             std::string::npos);
-  EXPECT_NE(one("{type: cells, class: road, max_ratio: 2}").find("absolute bounds only"), std::string::npos);
+  // Ratios compare with persistence, which only predictor checks have.
+  EXPECT_NE(one("{type: cells, class: road, max_ratio: 2}").find("unknown key 'max_ratio'"), std::string::npos);
   EXPECT_NE(one("{type: metric, metric: mse, max: 1}").find("needs the case's 'model'"), std::string::npos);
-  EXPECT_NE(one("{type: metric, metric: mse, max: 1}", "    model: x.h5\n    sequences: 9\n").find("need 128 frames"),
+  EXPECT_NE(one("{type: metric, metric: mse, max: 1}", "    model: x.h5\n    sequences: 9\n").find("need 180 frames"),
             std::string::npos);
   EXPECT_NE(one("{type: object_persistence, class: car, horizon: 0.25, min: 0}", "    model: x.h5\n    sequences: 1\n")
                 .find("multiple of 0.1"),
