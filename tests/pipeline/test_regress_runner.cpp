@@ -36,9 +36,10 @@ const fs::path kDir = fs::path(OGM_BINARY_DIR) / "test_regress_runner";
 const std::string kScenario = std::string(OGM_SOURCE_DIR) + "/scenarios/intersection.yaml";
 const std::string kInput = std::string(OGM_SOURCE_DIR) + "/assets/golden/regression/inputs/street_eogm_last.npy";
 
-fs::path suite(const std::string& golden_dir) {
+// Each test writes its own suite file (ctest runs the tests of this file in parallel).
+fs::path suite(const std::string& golden_dir, const std::string& file_name) {
   fs::create_directories(kDir);
-  const fs::path f = kDir / "suite.yaml";
+  const fs::path f = kDir / file_name;
   std::ofstream(f) << "name: mini\ncases:\n"
                       "  - name: golden\n    checks:\n"
                       "      - {type: golden_grid, scene: street, file: "
@@ -67,7 +68,7 @@ fs::path suite(const std::string& golden_dir) {
 TEST(RegressRunner, BadCasesFailAloneGoldenUpdateThenCompare) {
   const fs::path golden = kDir / "golden";
   fs::remove_all(golden);
-  const fs::path s = suite(golden.string());
+  const fs::path s = suite(golden.string(), "suite-run.yaml");
   const fs::path out = kDir / "out";
 
   // The golden case alone with --update-golden writes its files and passes.
@@ -108,7 +109,8 @@ TEST(RegressRunner, BadCasesFailAloneGoldenUpdateThenCompare) {
 }
 
 TEST(RegressRunner, ValidateChecksSuitesWithoutRunning) {
-  const fs::path s = suite((kDir / "no-golden-here").string());
+  fs::remove_all(kDir / "no-golden-here");
+  const fs::path s = suite((kDir / "no-golden-here").string(), "suite-validate.yaml");
   auto r = run("validate " + s.string());
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("missing_scenario"), std::string::npos) << r.out;
