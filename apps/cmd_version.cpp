@@ -6,12 +6,12 @@
 
 namespace ogm::app {
 namespace {
-const bool registered = registerCommand({"version", "Print the provenance record (JSON) that every output carries", 1000,
-                                         [](CLI::App&) -> Runner {
-                                           return [] {
-                                             std::cout << pipeline::provenance().dump(2) << "\n";
-                                             return 0;
-                                           };
-                                         }});
+const bool registered = registerCommand(
+    {"version", "Print the provenance record (JSON) that every output carries", 1000, [](CLI::App&) -> Runner {
+       return [] {
+         std::cout << pipeline::provenance().dump(2) << "\n";
+         return 0;
+       };
+     }});
 }  // namespace
 }  // namespace ogm::app

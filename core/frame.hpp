@@ -12,17 +12,17 @@ namespace ogm::core {
 
 /// An agent in the ego frame of one frame (the dataset's `agents` row).
 struct AgentRecord {
-  std::uint32_t id = 0;        ///< numeric instance id (stable within a run)
+  std::uint32_t id = 0;  ///< numeric instance id (stable within a run)
   AgentClass cls = AgentClass::kCar;
-  float x = 0, y = 0, yaw = 0; ///< ego frame [m, rad]
-  float length = 0, width = 0; ///< [m]
-  float speed = 0;             ///< [m/s]
+  float x = 0, y = 0, yaw = 0;  ///< ego frame [m, rad]
+  float length = 0, width = 0;  ///< [m]
+  float speed = 0;              ///< [m/s]
 };
 
 struct Frame {
   int step = 0;
-  double time = 0.0;           ///< [s]
-  Pose2 ego_pose;              ///< ego in the world
+  double time = 0.0;  ///< [s]
+  Pose2 ego_pose;     ///< ego in the world
   EvidentialGrid eogm;
   SemanticGrid smgm;
   std::vector<std::uint8_t> dynamic_mask;  ///< 1 = cell of a moving object

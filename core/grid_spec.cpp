@@ -12,8 +12,9 @@ GridSpec GridSpec::fromExtent(double ex, double ey, double res) {
   const double nx = ex / res, ny = ey / res;
   if (std::abs(nx - std::round(nx)) > 1e-6 || std::abs(ny - std::round(ny)) > 1e-6) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "GridSpec::fromExtent(...) : extent %.4g x %.4g m is not a whole number of %.4g m cells",
-                  ex, ey, res);
+    std::snprintf(buf, sizeof buf,
+                  "GridSpec::fromExtent(...) : extent %.4g x %.4g m is not a whole number of %.4g m cells", ex, ey,
+                  res);
     throw Error(buf);
   }
   GridSpec g{static_cast<int>(std::lround(ny)), static_cast<int>(std::lround(nx)), res};
@@ -23,7 +24,8 @@ GridSpec GridSpec::fromExtent(double ex, double ey, double res) {
 
 void GridSpec::validate() const {
   if (rows <= 0 || cols <= 0) {
-    throw Error("GridSpec::validate() : size " + std::to_string(rows) + "x" + std::to_string(cols) + " is not positive");
+    throw Error("GridSpec::validate() : size " + std::to_string(rows) + "x" + std::to_string(cols) +
+                " is not positive");
   }
   if (!(resolution > 0.0) || !std::isfinite(resolution)) {
     throw Error("GridSpec::validate() : resolution " + std::to_string(resolution) + " m is not positive");

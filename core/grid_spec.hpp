@@ -40,9 +40,7 @@ struct GridSpec {
   std::size_t index(int row, int col) const {
     return static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(col);
   }
-  bool operator==(const GridSpec& o) const {
-    return rows == o.rows && cols == o.cols && resolution == o.resolution;
-  }
+  bool operator==(const GridSpec& o) const { return rows == o.rows && cols == o.cols && resolution == o.resolution; }
   bool operator!=(const GridSpec& o) const { return !(*this == o); }
   std::string str() const;  ///< "128x128@0.33m"
 };

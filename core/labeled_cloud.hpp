@@ -10,14 +10,14 @@
 namespace ogm::core {
 
 struct LabeledPoint {
-  float x = 0, y = 0, z = 0;     ///< ego frame [m]
-  float intensity = 0;           ///< [0, 1]
-  std::uint16_t label = 0;       ///< FineClass id
-  std::uint32_t instance = 0;    ///< 0 = none, else an instance id (see lidar::World)
-  std::uint16_t ring = 0;        ///< beam index, 0 = top beam
-  std::uint16_t column = 0;      ///< azimuth column
-  float range = 0;               ///< from the sensor origin [m]
-  float time_offset = 0;         ///< relative to the frame time (<= 0) [s]
+  float x = 0, y = 0, z = 0;   ///< ego frame [m]
+  float intensity = 0;         ///< [0, 1]
+  std::uint16_t label = 0;     ///< FineClass id
+  std::uint32_t instance = 0;  ///< 0 = none, else an instance id (see lidar::World)
+  std::uint16_t ring = 0;      ///< beam index, 0 = top beam
+  std::uint16_t column = 0;    ///< azimuth column
+  float range = 0;             ///< from the sensor origin [m]
+  float time_offset = 0;       ///< relative to the frame time (<= 0) [s]
 };
 
 struct LabeledCloud {

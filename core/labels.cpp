@@ -5,13 +5,13 @@
 namespace ogm::core {
 namespace {
 constexpr std::array<std::string_view, kNumFineClasses> kFineNames = {
-    "undefined", "car",      "truck",        "bus",      "other_vehicle", "motorcyclist",
-    "bicyclist", "pedestrian", "sign",       "traffic_light", "pole",     "construction_cone",
-    "bicycle",   "motorcycle", "building",   "vegetation", "tree_trunk",  "curb",
-    "road",      "lane_marker", "other_ground", "walkable", "sidewalk",   "ego"};
+    "undefined", "car",         "truck",        "bus",           "other_vehicle", "motorcyclist",
+    "bicyclist", "pedestrian",  "sign",         "traffic_light", "pole",          "construction_cone",
+    "bicycle",   "motorcycle",  "building",     "vegetation",    "tree_trunk",    "curb",
+    "road",      "lane_marker", "other_ground", "walkable",      "sidewalk",      "ego"};
 constexpr std::array<std::string_view, kNumSmgmClasses> kSmgmNames = {
-    "unobserved",     "car",      "other_vehicle", "bicyclist", "pedestrian", "traffic_object",
-    "building",       "vegetation", "road",        "undrivable_surface", "ego_vehicle", "others"};
+    "unobserved", "car",        "other_vehicle", "bicyclist",          "pedestrian",  "traffic_object",
+    "building",   "vegetation", "road",          "undrivable_surface", "ego_vehicle", "others"};
 }  // namespace
 
 std::string_view fineClassName(FineClass c) {
@@ -35,30 +35,41 @@ FineClass fineClassFromId(int id) {
 
 SmgmClass toSmgm(FineClass c) {
   switch (c) {
-    case FineClass::kCar: return SmgmClass::kCar;
+    case FineClass::kCar:
+      return SmgmClass::kCar;
     case FineClass::kTruck:
     case FineClass::kBus:
     case FineClass::kOtherVehicle:
     case FineClass::kMotorcyclist:
-    case FineClass::kMotorcycle: return SmgmClass::kOtherVehicle;
+    case FineClass::kMotorcycle:
+      return SmgmClass::kOtherVehicle;
     case FineClass::kBicyclist:
-    case FineClass::kBicycle: return SmgmClass::kBicyclist;
-    case FineClass::kPedestrian: return SmgmClass::kPedestrian;
+    case FineClass::kBicycle:
+      return SmgmClass::kBicyclist;
+    case FineClass::kPedestrian:
+      return SmgmClass::kPedestrian;
     case FineClass::kSign:
     case FineClass::kTrafficLight:
     case FineClass::kPole:
-    case FineClass::kConstructionCone: return SmgmClass::kTrafficObject;
-    case FineClass::kBuilding: return SmgmClass::kBuilding;
+    case FineClass::kConstructionCone:
+      return SmgmClass::kTrafficObject;
+    case FineClass::kBuilding:
+      return SmgmClass::kBuilding;
     case FineClass::kVegetation:
-    case FineClass::kTreeTrunk: return SmgmClass::kVegetation;
+    case FineClass::kTreeTrunk:
+      return SmgmClass::kVegetation;
     case FineClass::kRoad:
-    case FineClass::kLaneMarker: return SmgmClass::kRoad;
+    case FineClass::kLaneMarker:
+      return SmgmClass::kRoad;
     case FineClass::kCurb:
     case FineClass::kSidewalk:
     case FineClass::kWalkable:
-    case FineClass::kOtherGround: return SmgmClass::kUndrivable;
-    case FineClass::kEgo: return SmgmClass::kEgo;
-    case FineClass::kUndefined: return SmgmClass::kOthers;
+    case FineClass::kOtherGround:
+      return SmgmClass::kUndrivable;
+    case FineClass::kEgo:
+      return SmgmClass::kEgo;
+    case FineClass::kUndefined:
+      return SmgmClass::kOthers;
   }
   return SmgmClass::kOthers;
 }
@@ -75,10 +86,14 @@ bool isGround(FineClass c) {
 
 int numClasses(LabelVariant v) {
   switch (v) {
-    case LabelVariant::kFull: return kNumSmgmClasses;
-    case LabelVariant::kFour: return 5;
-    case LabelVariant::kSix: return 7;
-    case LabelVariant::kBinary: return 3;
+    case LabelVariant::kFull:
+      return kNumSmgmClasses;
+    case LabelVariant::kFour:
+      return 5;
+    case LabelVariant::kSix:
+      return 7;
+    case LabelVariant::kBinary:
+      return 3;
   }
   return kNumSmgmClasses;
 }
@@ -89,7 +104,8 @@ std::uint8_t remap(std::uint8_t id, LabelVariant v) {
   const auto c = static_cast<SmgmClass>(id);
   const bool vehicle = c == SmgmClass::kCar || c == SmgmClass::kOtherVehicle;
   switch (v) {
-    case LabelVariant::kBinary: return vehicle ? 1 : 2;
+    case LabelVariant::kBinary:
+      return vehicle ? 1 : 2;
     case LabelVariant::kFour:
       if (vehicle) return 1;
       if (c == SmgmClass::kBicyclist) return 2;
@@ -102,7 +118,8 @@ std::uint8_t remap(std::uint8_t id, LabelVariant v) {
       if (c == SmgmClass::kBuilding) return 4;
       if (c == SmgmClass::kRoad) return 5;
       return 6;
-    case LabelVariant::kFull: break;
+    case LabelVariant::kFull:
+      break;
   }
   return id;
 }
@@ -115,10 +132,14 @@ std::array<std::uint8_t, 256> remapTable(LabelVariant v) {
 
 std::string_view variantName(LabelVariant v) {
   switch (v) {
-    case LabelVariant::kFull: return "full";
-    case LabelVariant::kFour: return "4-label";
-    case LabelVariant::kSix: return "6-label";
-    case LabelVariant::kBinary: return "binary";
+    case LabelVariant::kFull:
+      return "full";
+    case LabelVariant::kFour:
+      return "4-label";
+    case LabelVariant::kSix:
+      return "6-label";
+    case LabelVariant::kBinary:
+      return "binary";
   }
   return "full";
 }

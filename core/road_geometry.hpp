@@ -29,8 +29,8 @@ struct Junction {
 /// A polygon from an additional file (`<poly>`), e.g. a building footprint.
 struct Polygon {
   std::string id;
-  std::string type;                      ///< e.g. "building", "forest", "parking"
-  std::vector<Eigen::Vector3d> shape;    ///< outline [m]
+  std::string type;                    ///< e.g. "building", "forest", "parking"
+  std::vector<Eigen::Vector3d> shape;  ///< outline [m]
   bool fill = true;
   std::map<std::string, std::string> params;  ///< `<param key=... value=...>` (e.g. height)
 };

@@ -21,8 +21,8 @@ AtomicPath::AtomicPath(fs::path target) : target_(std::move(target)) {
     throw core::Error(target_.string() + ": output folder '" + parent.string() + "' is not writable");
   }
   static std::atomic<unsigned> counter{0};
-  tmp_ = parent / ("." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                   std::to_string(counter++));
+  tmp_ = parent /
+         ("." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
 }
 
 AtomicPath::~AtomicPath() {

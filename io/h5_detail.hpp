@@ -19,16 +19,26 @@ using Dims = std::vector<hsize_t>;
 
 template <typename T>
 const H5::PredType& predType() {
-  if constexpr (std::is_same_v<T, float>) return H5::PredType::NATIVE_FLOAT;
-  else if constexpr (std::is_same_v<T, double>) return H5::PredType::NATIVE_DOUBLE;
-  else if constexpr (std::is_same_v<T, std::uint8_t>) return H5::PredType::NATIVE_UINT8;
-  else if constexpr (std::is_same_v<T, std::int8_t>) return H5::PredType::NATIVE_INT8;
-  else if constexpr (std::is_same_v<T, std::uint16_t>) return H5::PredType::NATIVE_UINT16;
-  else if constexpr (std::is_same_v<T, std::int32_t>) return H5::PredType::NATIVE_INT32;
-  else if constexpr (std::is_same_v<T, std::uint32_t>) return H5::PredType::NATIVE_UINT32;
-  else if constexpr (std::is_same_v<T, std::int64_t>) return H5::PredType::NATIVE_INT64;
-  else if constexpr (std::is_same_v<T, std::uint64_t>) return H5::PredType::NATIVE_UINT64;
-  else static_assert(!sizeof(T*), "unsupported HDF5 element type");
+  if constexpr (std::is_same_v<T, float>)
+    return H5::PredType::NATIVE_FLOAT;
+  else if constexpr (std::is_same_v<T, double>)
+    return H5::PredType::NATIVE_DOUBLE;
+  else if constexpr (std::is_same_v<T, std::uint8_t>)
+    return H5::PredType::NATIVE_UINT8;
+  else if constexpr (std::is_same_v<T, std::int8_t>)
+    return H5::PredType::NATIVE_INT8;
+  else if constexpr (std::is_same_v<T, std::uint16_t>)
+    return H5::PredType::NATIVE_UINT16;
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return H5::PredType::NATIVE_INT32;
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return H5::PredType::NATIVE_UINT32;
+  else if constexpr (std::is_same_v<T, std::int64_t>)
+    return H5::PredType::NATIVE_INT64;
+  else if constexpr (std::is_same_v<T, std::uint64_t>)
+    return H5::PredType::NATIVE_UINT64;
+  else
+    static_assert(!sizeof(T*), "unsupported HDF5 element type");
 }
 
 /// Silence HDF5's own error stack printing (we throw core::Error instead). Idempotent.

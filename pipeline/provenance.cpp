@@ -24,10 +24,9 @@ const nlohmann::json& provenance() {
 
 std::string versionText() {
   const auto& p = provenance();
-  return "ogmsim " + p["ogmsim"].get<std::string>() + " (git " + p["git"].get<std::string>() + ")\n" +
-         "  SUMO     " + p["sumo"].get<std::string>() + "\n" + "  Embree   " + p["embree"].get<std::string>() +
-         "\n" + "  Mesa     " + p["mesa"].get<std::string>() + "\n" + "  LibTorch " +
-         p["libtorch"].get<std::string>() + "\n";
+  return "ogmsim " + p["ogmsim"].get<std::string>() + " (git " + p["git"].get<std::string>() + ")\n" + "  SUMO     " +
+         p["sumo"].get<std::string>() + "\n" + "  Embree   " + p["embree"].get<std::string>() + "\n" + "  Mesa     " +
+         p["mesa"].get<std::string>() + "\n" + "  LibTorch " + p["libtorch"].get<std::string>() + "\n";
 }
 
 }  // namespace ogm::pipeline

@@ -1,10 +1,10 @@
 // End-to-end: the real ogmsim binary.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <string>
-#include <sys/wait.h>
 
 namespace {
 struct Result {
@@ -37,7 +37,8 @@ TEST(Cli, HelpListsSubcommands) {
 TEST(Cli, VersionNamesAllLibraries) {
   const auto r = run("--version");
   EXPECT_EQ(r.code, 0);
-  for (const char* s : {"ogmsim", "SUMO", "Embree", "Mesa", "LibTorch"}) EXPECT_NE(r.out.find(s), std::string::npos) << r.out;
+  for (const char* s : {"ogmsim", "SUMO", "Embree", "Mesa", "LibTorch"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << r.out;
 }
 
 TEST(Cli, UnknownSubcommandOrFlagIsOneLineAndNonZero) {

@@ -1,8 +1,7 @@
-#include "core/grid_spec.hpp"
-
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "core/grid_spec.hpp"
 
 using namespace ogm::core;
 

@@ -1,6 +1,6 @@
-#include "core/grids.hpp"
-
 #include <gtest/gtest.h>
+
+#include "core/grids.hpp"
 
 using namespace ogm::core;
 

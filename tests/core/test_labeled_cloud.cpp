@@ -1,6 +1,6 @@
-#include "core/labeled_cloud.hpp"
-
 #include <gtest/gtest.h>
+
+#include "core/labeled_cloud.hpp"
 
 using namespace ogm::core;
 

@@ -1,10 +1,9 @@
-#include "core/labels.hpp"
-
 #include <gtest/gtest.h>
 
 #include <set>
 
 #include "core/error.hpp"
+#include "core/labels.hpp"
 
 using namespace ogm::core;
 
@@ -25,8 +24,8 @@ TEST(Labels, EveryFineClassMapsToAnSmgmIdAndHasAName) {
 
 TEST(Labels, MapMatchesDesignTable) {
   EXPECT_EQ(toSmgm(FineClass::kCar), SmgmClass::kCar);
-  for (auto c : {FineClass::kTruck, FineClass::kBus, FineClass::kOtherVehicle, FineClass::kMotorcyclist,
-                 FineClass::kMotorcycle})
+  for (auto c :
+       {FineClass::kTruck, FineClass::kBus, FineClass::kOtherVehicle, FineClass::kMotorcyclist, FineClass::kMotorcycle})
     EXPECT_EQ(toSmgm(c), SmgmClass::kOtherVehicle);
   EXPECT_EQ(toSmgm(FineClass::kBicycle), SmgmClass::kBicyclist);
   EXPECT_EQ(toSmgm(FineClass::kBicyclist), SmgmClass::kBicyclist);

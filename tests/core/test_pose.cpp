@@ -1,13 +1,13 @@
-#include "core/pose.hpp"
-
 #include <gtest/gtest.h>
+
+#include "core/pose.hpp"
 
 using namespace ogm::core;
 
 TEST(Pose2, SumoAngleConversion) {
-  EXPECT_NEAR(yawFromSumoAngle(0.0), kPi / 2, 1e-12);    // north
-  EXPECT_NEAR(yawFromSumoAngle(90.0), 0.0, 1e-12);       // east
-  EXPECT_NEAR(yawFromSumoAngle(180.0), -kPi / 2, 1e-12); // south
+  EXPECT_NEAR(yawFromSumoAngle(0.0), kPi / 2, 1e-12);          // north
+  EXPECT_NEAR(yawFromSumoAngle(90.0), 0.0, 1e-12);             // east
+  EXPECT_NEAR(yawFromSumoAngle(180.0), -kPi / 2, 1e-12);       // south
   EXPECT_NEAR(std::abs(yawFromSumoAngle(270.0)), kPi, 1e-12);  // west
   for (double a : {0.0, 12.5, 90.0, 181.0, 359.0}) EXPECT_NEAR(sumoAngleFromYaw(yawFromSumoAngle(a)), a, 1e-9);
 }

@@ -1,8 +1,7 @@
-#include "core/world_state.hpp"
-
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "core/world_state.hpp"
 
 using namespace ogm::core;
 

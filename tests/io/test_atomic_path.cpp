@@ -1,10 +1,9 @@
-#include "io/atomic.hpp"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "core/error.hpp"
+#include "io/atomic.hpp"
 
 using namespace ogm;
 namespace fs = std::filesystem;

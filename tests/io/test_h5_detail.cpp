@@ -1,8 +1,8 @@
-#include "io/h5_detail.hpp"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
+
+#include "io/h5_detail.hpp"
 
 using namespace ogm;
 namespace fs = std::filesystem;

@@ -1,8 +1,8 @@
-#include "io/yaml.hpp"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
+
+#include "io/yaml.hpp"
 
 using namespace ogm;
 namespace fs = std::filesystem;
