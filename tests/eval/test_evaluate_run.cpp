@@ -49,7 +49,7 @@ TEST(EvaluateRun, ScoresFilesAndBaselinesAndWritesTheReport) {
 }
 
 TEST(EvaluateRun, BadInputIsOneClearError) {
-  Fixture fx("test-evaluate-run");
+  Fixture fx("test-evaluate-run-bad-input");
   ogm::eval::EvaluateOptions o;
   o.data = fx.data;
   o.out = fx.dir / "report";
