@@ -92,6 +92,30 @@ unsigned fieldsFor(const Model& m) {
   return f;
 }
 
+/// The sections of a model configuration that `type` trains with: --resume compares
+/// these only, so a change to another module's section of the same file (e.g. the
+/// semantic stack sizes while PredNet trains) does not block resuming.
+nlohmann::json trainedPart(nlohmann::json cfg, ModelType type) {
+  switch (type) {
+    case ModelType::kSemantic:
+      cfg.erase("occupancy");
+      cfg.erase("double_prong");
+      break;
+    case ModelType::kPrednet:
+      cfg.erase("semantic");
+      cfg.erase("double_prong");
+      break;
+    case ModelType::kOurs:
+      cfg.erase("double_prong");
+      break;
+    case ModelType::kDoubleProng:
+      cfg.erase("occupancy");
+      cfg.erase("semantic");
+      break;
+  }
+  return cfg;
+}
+
 /// Train one module through both stages. Returns whether it finished (false when the
 /// epoch budget of this run ran out).
 bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::string& phase, CheckpointMeta meta,
@@ -106,7 +130,7 @@ bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::stri
 
   if (o.resume && fs::exists(f.last)) {
     LoadedModel lm = loadModel(f.last, model.type(), o.device, true);
-    if (lm.header.at("config") != io::toJson(model.config()))
+    if (trainedPart(lm.header.at("config"), model.type()) != trainedPart(io::toJson(model.config()), model.type()))
       throw core::Error("--resume: " + f.last.string() + " was trained with a different configuration");
     if (lm.meta.train_data_hash != ctx.data_hash)
       throw core::Error("--resume: " + f.last.string() + " was trained on different data (hash " +

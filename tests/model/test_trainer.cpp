@@ -99,6 +99,22 @@ TEST(Trainer, ResumeEqualsUninterruptedRun) {
   EXPECT_EQ(log.at("epochs")[2].at("stage"), 2);
 }
 
+TEST(Trainer, ResumeChecksOnlyTheSectionsTheModelTrainsWith) {
+  const fs::path d = tmpDir("resume_config");
+  auto o = opts(dataset(), d / "m.h5", model::ModelType::kPrednet);
+  o.max_epochs = 1;
+  ASSERT_FALSE(model::train(o).finished);
+  // Another module's section of the same file changed: PredNet resumes.
+  o.cfg.semantic.stack_sizes.back() += 4;
+  o.max_epochs = 1;
+  o.resume = true;
+  EXPECT_EQ(model::train(o).epochs_run, 1);
+  // Its own section changed: refused, naming the checkpoint.
+  o.cfg.occupancy.stack_sizes.back() += 4;
+  const std::string err = errorOf([&] { model::train(o); });
+  EXPECT_NE(err.find("m.last.h5 was trained with a different configuration"), std::string::npos) << err;
+}
+
 TEST(Trainer, OursTrainsSemanticFirstAndKeepsItFrozen) {
   const fs::path d = tmpDir("ours");
   const auto r = model::train(opts(dataset(), d / "ours.h5", model::ModelType::kOurs));
