@@ -10,6 +10,7 @@
 // time of the whole process (both threads) per sweep, the robust figure on a shared box.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <iostream>
@@ -205,6 +206,38 @@ BENCHMARK(BM_BareEmbreeWaymoTopMotionDistortion)
     ->MeasureProcessCPUTime()
     ->UseRealTime()
     ->MinTime(2.0);
+
+// Paired: each iteration runs the full sweep of a frame, then the bare loop over that
+// frame's rays and scene, so both see the same machine state; "ratio" = total sweep
+// time / total bare time (wall), the figure the 1.3x target is about on a shared box.
+static void paired(benchmark::State& st, bool motion) {
+  using clock = std::chrono::steady_clock;
+  auto& l = lidarFor(motion);
+  const auto& states = scene().states;
+  std::size_t f = 1, points = 0;
+  double full_s = 0, bare_s = 0;
+  core::LabeledCloud cloud;
+  for (auto _ : st) {
+    const auto t0 = clock::now();
+    l.sweep(states[f - 1], states[f], cloud);
+    const auto t1 = clock::now();
+    benchmark::DoNotOptimize(l.traceBare());
+    const auto t2 = clock::now();
+    full_s += std::chrono::duration<double>(t1 - t0).count();
+    bare_s += std::chrono::duration<double>(t2 - t1).count();
+    points = cloud.size();
+    f = f + 1 < states.size() ? f + 1 : 1;
+  }
+  report(st, l, points);
+  const double n = static_cast<double>(st.iterations());
+  st.counters["sweep_ms"] = 1e3 * full_s / n;
+  st.counters["bare_ms"] = 1e3 * bare_s / n;
+  st.counters["ratio"] = full_s / bare_s;
+}
+static void BM_PairedSweepOverBare(benchmark::State& st) { paired(st, false); }
+BENCHMARK(BM_PairedSweepOverBare)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+static void BM_PairedSweepOverBareMotionDistortion(benchmark::State& st) { paired(st, true); }
+BENCHMARK(BM_PairedSweepOverBareMotionDistortion)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 int main(int argc, char** argv) {
   std::vector<char*> args;

@@ -106,6 +106,8 @@ struct World::Impl {
   std::map<std::array<std::int64_t, 4>, Prototype> prototypes;
   std::vector<GeometryPtr> pool;  // agent instances, attached as geometry i + 1
   std::vector<char> pool_enabled;
+  std::vector<RTCScene> pool_scene;           // prototype each slot instances (set only when it changes)
+  std::vector<unsigned> pool_steps;           // its time-step count (1, or 2 with motion blur)
   std::vector<std::uint16_t> agent_label;     // per top-scene geometry id - 1
   std::vector<std::uint32_t> agent_instance;  // per top-scene geometry id - 1
   std::size_t agent_triangles = 0;
@@ -132,7 +134,7 @@ struct World::Impl {
       }
       id = it->second;
     }
-    instances.emplace(id, a.id);
+    instances.try_emplace(id, a.id);
     return id;
   }
 
@@ -185,21 +187,31 @@ struct World::Impl {
         if (n == pool.size()) {
           pool.emplace_back(rtcNewGeometry(device.get(), RTC_GEOMETRY_TYPE_INSTANCE));
           pool_enabled.push_back(1);
+          pool_scene.push_back(nullptr);
+          pool_steps.push_back(0);
           rtcAttachGeometryByID(top.get(), pool.back().get(), static_cast<unsigned>(n + 1));
         }
         RTCGeometry g = pool[n].get();
-        rtcSetGeometryInstancedScene(g, proto.scene.get());
+        // Slots keep their prototype and step count across frames (agents mostly keep
+        // their order), so only the transforms change.
+        if (pool_scene[n] != proto.scene.get()) {
+          rtcSetGeometryInstancedScene(g, proto.scene.get());
+          pool_scene[n] = proto.scene.get();
+        }
+        const unsigned steps = prev ? 2u : 1u;
+        if (pool_steps[n] != steps) {
+          rtcSetGeometryTimeStepCount(g, steps);
+          pool_steps[n] = steps;
+        }
         float t1[12];
         transform(a, t1);
         if (prev) {
           const auto it = before.find(a.id);
           float t0[12];
           transform(it != before.end() ? *it->second : a, t0);
-          rtcSetGeometryTimeStepCount(g, 2);
           rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, t0);
           rtcSetGeometryTransform(g, 1, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, t1);
         } else {
-          rtcSetGeometryTimeStepCount(g, 1);
           rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, t1);
         }
         rtcCommitGeometry(g);
@@ -392,21 +404,18 @@ std::vector<Staged>& staging() {
   return v;
 }
 
-/// A return that survived range, drop-out and noise, waiting to be written out.
-struct Return {
-  float t;     ///< range [m]
-  float cosi;  ///< cos(incidence)
-  std::uint32_t instance;
-  std::uint16_t label;
-  std::uint16_t ring;
-  std::uint16_t column;
-};
-
-/// One block's returns, in column-then-ring order.
+/// One block's returns in column-then-ring order, already in their final form (ego-frame
+/// point, intensity, labels): writing the cloud is then one contiguous copy per field.
 struct BlockOut {
-  std::vector<Return> hits;
+  std::vector<float> x, y, z, intensity, range, time_offset;
+  std::vector<std::uint16_t> label, ring, column;
+  std::vector<std::uint32_t> instance;
   std::size_t n = 0;
-  void reserve(std::size_t cap) { hits.resize(cap); }
+  void reserve(std::size_t cap) {
+    for (auto* v : {&x, &y, &z, &intensity, &range, &time_offset}) v->resize(cap);
+    for (auto* v : {&label, &ring, &column}) v->resize(cap);
+    instance.resize(cap);
+  }
 };
 
 Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
@@ -541,6 +550,18 @@ struct Lidar::Impl {
           rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
         }
         rtcIntersect16(valid, scene, &ctx, &rh);
+        // cos(incidence) of all 16 lanes at once (branch-free, so it vectorises; lanes
+        // without a hit are ignored below).
+        alignas(64) float cosv[16];
+        if (inten || graze) {
+          for (int k = 0; k < 16; ++k) {
+            const float nx = rh.hit.Ng_x[k], ny = rh.hit.Ng_y[k], nz = rh.hit.Ng_z[k];
+            const float nn2 = nx * nx + ny * ny + nz * nz;
+            const float dot = std::abs(nx * rh.ray.dir_x[k] + ny * rh.ray.dir_y[k] + nz * rh.ray.dir_z[k]);
+            const float c = dot / std::sqrt(std::max(nn2, 1e-30f));
+            cosv[k] = nn2 > 0.0f ? c : 1.0f;
+          }
+        }
         for (int k = 0; k < 16; ++k) {
           if (!valid[k]) continue;
           const int gc = k / kPacketRings, r = rb + k % kPacketRings;
@@ -555,19 +576,17 @@ struct Lidar::Impl {
             h.label = alabel[rh.hit.instID[0][k] - 1];
             h.instance = ainst[rh.hit.instID[0][k] - 1];
           }
-          h.cosi = 1.0f;
-          if (inten || graze) {
-            const float nx = rh.hit.Ng_x[k], ny = rh.hit.Ng_y[k], nz = rh.hit.Ng_z[k];
-            const float nn = std::sqrt(nx * nx + ny * ny + nz * nz);
-            h.cosi =
-                nn > 0.0f ? std::abs(nx * rh.ray.dir_x[k] + ny * rh.ray.dir_y[k] + nz * rh.ray.dir_z[k]) / nn : 1.0f;
-          }
+          h.cosi = (inten || graze) ? cosv[k] : 1.0f;
         }
       }
       for (int gc = 0; gc < gcols; ++gc) {
         const int c = cb + gc;
+        // Loop invariants of a column: its firing state and azimuth.
+        const ColumnState& s = columns[static_cast<std::size_t>(c)];
+        const float cac = ca[static_cast<std::size_t>(c)], sac = sa[static_cast<std::size_t>(c)];
+        const Staged* hc = st.data() + static_cast<std::size_t>(gc) * beams;
         for (int r = 0; r < beams; ++r) {
-          const Staged& h = st[static_cast<std::size_t>(gc * beams + r)];
+          const Staged& h = hc[r];
           float t = h.t;
           if (t < min_r) continue;  // no hit (t < 0) or closer than the minimum range
           const float cosi = h.cosi;
@@ -588,7 +607,19 @@ struct Lidar::Impl {
               if (t < min_r || t > max_r) continue;
             }
           }
-          out.hits[n] = {t, cosi, h.instance, h.label, static_cast<std::uint16_t>(r), static_cast<std::uint16_t>(c)};
+          // Sensor-frame return, then the column's affine map into the ego frame at t.
+          const float tc = t * ce[static_cast<std::size_t>(r)];
+          const float vx = tc * cac, vy = tc * sac, vz = t * se[static_cast<std::size_t>(r)];
+          out.x[n] = s.A[0] * vx + s.A[1] * vy + s.A[2] * vz + s.b[0];
+          out.y[n] = s.A[3] * vx + s.A[4] * vy + s.A[5] * vz + s.b[1];
+          out.z[n] = s.A[6] * vx + s.A[7] * vy + s.A[8] * vz + s.b[2];
+          out.intensity[n] = inten ? std::min(1.0f, refl[h.label] * cosi) : 0.0f;
+          out.range[n] = t;
+          out.time_offset[n] = s.dt;
+          out.label[n] = h.label;
+          out.ring[n] = static_cast<std::uint16_t>(r);
+          out.column[n] = static_cast<std::uint16_t>(c);
+          out.instance[n] = h.instance;
           ++n;
         }
       }
@@ -596,39 +627,19 @@ struct Lidar::Impl {
     out.n = n;
   }
 
-  /// Write one block's returns into the cloud at `o`: ego-frame point, intensity, labels.
-  void writeBlock(const BlockOut& B, std::size_t o, core::LabeledCloud& cloud) const {
-    const bool inten = sensor.config().intensity_model;
-    const auto& ce = sensor.cosElevation();
-    const auto& se = sensor.sinElevation();
-    const auto& ca = sensor.cosAzimuth();
-    const auto& sa = sensor.sinAzimuth();
-    float* X = cloud.x.data() + o;
-    float* Y = cloud.y.data() + o;
-    float* Z = cloud.z.data() + o;
-    float* I = cloud.intensity.data() + o;
-    float* R = cloud.range.data() + o;
-    float* T = cloud.time_offset.data() + o;
-    std::uint16_t* L = cloud.label.data() + o;
-    std::uint16_t* G = cloud.ring.data() + o;
-    std::uint16_t* C = cloud.column.data() + o;
-    std::uint32_t* N = cloud.instance.data() + o;
-    for (std::size_t i = 0; i < B.n; ++i) {
-      const Return& h = B.hits[i];
-      const ColumnState& s = columns[h.column];
-      const float tc = h.t * ce[h.ring];
-      const float vx = tc * ca[h.column], vy = tc * sa[h.column], vz = h.t * se[h.ring];
-      X[i] = s.A[0] * vx + s.A[1] * vy + s.A[2] * vz + s.b[0];
-      Y[i] = s.A[3] * vx + s.A[4] * vy + s.A[5] * vz + s.b[1];
-      Z[i] = s.A[6] * vx + s.A[7] * vy + s.A[8] * vz + s.b[2];
-      I[i] = inten ? std::min(1.0f, refl[h.label] * h.cosi) : 0.0f;
-      R[i] = h.t;
-      T[i] = s.dt;
-      L[i] = h.label;
-      G[i] = h.ring;
-      C[i] = h.column;
-      N[i] = h.instance;
-    }
+  /// Copy one block's returns into the cloud at `o`.
+  static void writeBlock(const BlockOut& B, std::size_t o, core::LabeledCloud& cloud) {
+    auto put = [&](const auto& from, auto& to) { std::copy_n(from.data(), B.n, to.data() + o); };
+    put(B.x, cloud.x);
+    put(B.y, cloud.y);
+    put(B.z, cloud.z);
+    put(B.intensity, cloud.intensity);
+    put(B.range, cloud.range);
+    put(B.time_offset, cloud.time_offset);
+    put(B.label, cloud.label);
+    put(B.ring, cloud.ring);
+    put(B.column, cloud.column);
+    put(B.instance, cloud.instance);
   }
 
   void sweep(const core::WorldState& prev, const core::WorldState& cur, core::LabeledCloud& cloud) {
