@@ -59,6 +59,26 @@ BENCHMARK(BM_Sgemm)
     ->Iterations(5)
     ->Unit(benchmark::kMillisecond);
 
+// The same peak through oneDNN (what the convolutions use): a 1 x 1 convolution of
+// 512 channels at 64 x 64 = a 512 x 512 x 4096 SGEMM, 2.1 GFLOP.
+void BM_GemmConv1x1(benchmark::State& st) {
+  model::setThreads(static_cast<int>(st.range(1)));
+  const int c = static_cast<int>(st.range(0)), s = 64;
+  double secs = 0;
+  for (auto _ : st) {
+    const double t = model::conv1x1GemmSeconds(c, s);
+    secs += t;
+    st.SetIterationTime(t);
+  }
+  st.counters["GFLOPs"] = 2.0 * c * c * s * s * static_cast<double>(st.iterations()) / secs / 1e9;
+}
+BENCHMARK(BM_GemmConv1x1)
+    ->Args({512, kThreads})
+    ->Args({512, 1})
+    ->UseManualTime()
+    ->Iterations(10)
+    ->Unit(benchmark::kMillisecond);
+
 void BM_Infer(benchmark::State& st, const std::string& cfg_name, model::ModelType type) {
   model::setThreads(static_cast<int>(st.range(0)));
   model::Model m(type, config(cfg_name), 12);
