@@ -495,6 +495,41 @@ struct Lidar::Impl {
     return motion;
   }
 
+  /// One 16-ray packet: kPacketCols columns from `cb` (below `c1`) x kPacketRings rings
+  /// from `rb`, rays from each column's firing state; lanes past the block's last
+  /// column or the last ring are invalid.
+  void fillPacket(int cb, int c1, int rb, float max_r, RTCRayHit16& rh, int* valid) const {
+    const int beams = sensor.beams();
+    const auto& ce = sensor.cosElevation();
+    const auto& se = sensor.sinElevation();
+    const auto& ca = sensor.cosAzimuth();
+    const auto& sa = sensor.sinAzimuth();
+    for (int k = 0; k < 16; ++k) {
+      const int c = cb + k / kPacketRings, r = rb + k % kPacketRings;
+      const bool ok = c < c1 && r < beams;
+      valid[k] = ok ? -1 : 0;
+      const int cc = ok ? c : cb, rr = ok ? r : rb;
+      const ColumnState& s = columns[static_cast<std::size_t>(cc)];
+      const float x = ce[static_cast<std::size_t>(rr)] * ca[static_cast<std::size_t>(cc)];
+      const float y = ce[static_cast<std::size_t>(rr)] * sa[static_cast<std::size_t>(cc)];
+      const float z = se[static_cast<std::size_t>(rr)];
+      rh.ray.org_x[k] = s.ox;
+      rh.ray.org_y[k] = s.oy;
+      rh.ray.org_z[k] = s.oz;
+      rh.ray.dir_x[k] = s.W[0] * x + s.W[1] * y + s.W[2] * z;
+      rh.ray.dir_y[k] = s.W[3] * x + s.W[4] * y + s.W[5] * z;
+      rh.ray.dir_z[k] = s.W[6] * x + s.W[7] * y + s.W[8] * z;
+      rh.ray.tnear[k] = 0.0f;
+      rh.ray.tfar[k] = max_r;
+      rh.ray.time[k] = s.time;
+      rh.ray.mask[k] = 0xFFFFFFFFu;
+      rh.ray.id[k] = static_cast<unsigned>(k);
+      rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+  }
+
   /// Trace one block of columns [c0, c1) into `out`.
   void traceBlock(int c0, int c1, std::uint64_t frame_key, BlockOut& out) {
     const auto& cfg = sensor.config();
@@ -525,30 +560,7 @@ struct Lidar::Impl {
     for (int cb = c0; cb < c1; cb += kPacketCols) {
       const int gcols = std::min(kPacketCols, c1 - cb);
       for (int rb = 0; rb < beams; rb += kPacketRings) {
-        for (int k = 0; k < 16; ++k) {
-          const int c = cb + k / kPacketRings, r = rb + k % kPacketRings;
-          const bool ok = c < c1 && r < beams;
-          valid[k] = ok ? -1 : 0;
-          const int cc = ok ? c : cb, rr = ok ? r : rb;
-          const ColumnState& s = columns[static_cast<std::size_t>(cc)];
-          const float x = ce[static_cast<std::size_t>(rr)] * ca[static_cast<std::size_t>(cc)];
-          const float y = ce[static_cast<std::size_t>(rr)] * sa[static_cast<std::size_t>(cc)];
-          const float z = se[static_cast<std::size_t>(rr)];
-          rh.ray.org_x[k] = s.ox;
-          rh.ray.org_y[k] = s.oy;
-          rh.ray.org_z[k] = s.oz;
-          rh.ray.dir_x[k] = s.W[0] * x + s.W[1] * y + s.W[2] * z;
-          rh.ray.dir_y[k] = s.W[3] * x + s.W[4] * y + s.W[5] * z;
-          rh.ray.dir_z[k] = s.W[6] * x + s.W[7] * y + s.W[8] * z;
-          rh.ray.tnear[k] = 0.0f;
-          rh.ray.tfar[k] = max_r;
-          rh.ray.time[k] = s.time;
-          rh.ray.mask[k] = 0xFFFFFFFFu;
-          rh.ray.id[k] = static_cast<unsigned>(k);
-          rh.ray.flags[k] = 0;
-          rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-          rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-        }
+        fillPacket(cb, c1, rb, max_r, rh, valid);
         rtcIntersect16(valid, scene, &ctx, &rh);
         // cos(incidence) of all 16 lanes at once (branch-free, so it vectorises; lanes
         // without a hit are ignored below).
@@ -687,10 +699,6 @@ struct Lidar::Impl {
     const int beams = sensor.beams(), ncols = sensor.columns();
     const int nb = static_cast<int>(blocks.size());
     const float max_r = static_cast<float>(sensor.config().max_range_m);
-    const auto& ce = sensor.cosElevation();
-    const auto& se = sensor.sinElevation();
-    const auto& ca = sensor.cosAzimuth();
-    const auto& sa = sensor.sinAzimuth();
     RTCScene scene = W().top.get();
     std::vector<std::size_t> hits(blocks.size(), 0);
     W().run([&] {
@@ -705,30 +713,7 @@ struct Lidar::Impl {
           std::size_t h = 0;
           for (int cb = c0; cb < c1; cb += kPacketCols) {
             for (int rb = 0; rb < beams; rb += kPacketRings) {
-              for (int k = 0; k < 16; ++k) {
-                const int c = cb + k / kPacketRings, r = rb + k % kPacketRings;
-                const bool ok = c < c1 && r < beams;
-                valid[k] = ok ? -1 : 0;
-                const int cc = ok ? c : cb, rr = ok ? r : rb;
-                const ColumnState& s = columns[static_cast<std::size_t>(cc)];
-                const float x = ce[static_cast<std::size_t>(rr)] * ca[static_cast<std::size_t>(cc)];
-                const float y = ce[static_cast<std::size_t>(rr)] * sa[static_cast<std::size_t>(cc)];
-                const float z = se[static_cast<std::size_t>(rr)];
-                rh.ray.org_x[k] = s.ox;
-                rh.ray.org_y[k] = s.oy;
-                rh.ray.org_z[k] = s.oz;
-                rh.ray.dir_x[k] = s.W[0] * x + s.W[1] * y + s.W[2] * z;
-                rh.ray.dir_y[k] = s.W[3] * x + s.W[4] * y + s.W[5] * z;
-                rh.ray.dir_z[k] = s.W[6] * x + s.W[7] * y + s.W[8] * z;
-                rh.ray.tnear[k] = 0.0f;
-                rh.ray.tfar[k] = max_r;
-                rh.ray.time[k] = s.time;
-                rh.ray.mask[k] = 0xFFFFFFFFu;
-                rh.ray.id[k] = static_cast<unsigned>(k);
-                rh.ray.flags[k] = 0;
-                rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-                rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-              }
+              fillPacket(cb, c1, rb, max_r, rh, valid);
               rtcIntersect16(valid, scene, &ctx, &rh);
               for (int k = 0; k < 16; ++k) h += (valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) ? 1 : 0;
             }
