@@ -6,25 +6,12 @@
 #include <cstdio>
 #include <string>
 
+#include "tests/support/shell.hpp"
+
 namespace {
-struct Result {
-  int code;
-  std::string out;
-};
-Result run(const std::string& args) {
-  const std::string cmd = std::string(OGMSIM_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-int lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+using Result = ogm_test::ShellResult;
+Result run(const std::string& args, const std::string& env = "") { return ogm_test::runOgmsim(args, env); }
+int lines(const std::string& s) { return ogm_test::countLines(s); }
 }  // namespace
 
 TEST(Cli, HelpListsSubcommands) {

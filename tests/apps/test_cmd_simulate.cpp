@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "tests/support/shell.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -22,12 +24,7 @@ struct Run {
   std::string out, err;
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ogm_test::slurp;
 
 struct Tmp {
   fs::path path = fs::temp_directory_path() / ("ogm-cmd-simulate-" + std::to_string(::getpid()));

@@ -11,16 +11,12 @@
 #include "eval/baselines.hpp"
 #include "eval/image.hpp"
 #include "eval/report.hpp"
+#include "tests/support/shell.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream i(p);
-  std::stringstream s;
-  s << i.rdbuf();
-  return s.str();
-}
+using ogm_test::slurp;
 
 // Two samples of a 16 x 16 world with a moving block; persistence and constant velocity.
 ogm::eval::ReportInput makeInput() {

@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "io/kitti.hpp"
+#include "tests/support/shell.hpp"
 
 using namespace ogm;
 namespace fs = std::filesystem;
@@ -35,10 +36,7 @@ core::LabeledCloud makeCloud(int frame, std::size_t n) {
   return c;
 }
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using ogm_test::slurp;
 
 core::SensorConfig sensor() {
   core::SensorConfig s = core::sensorPreset("waymo-top");

@@ -13,6 +13,7 @@
 #include "predictor/model/predict_run.hpp"
 #include "predictor/model/trainer.hpp"
 #include "tests/model/synthetic.hpp"
+#include "tests/support/shell.hpp"
 
 using namespace ogm;
 namespace fs = std::filesystem;
@@ -51,10 +52,7 @@ const fs::path& dataset() {
   return p;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
+using ogm_test::slurp;
 
 std::string errorOf(const std::function<void()>& fn) {
   try {

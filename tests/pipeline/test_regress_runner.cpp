@@ -10,28 +10,14 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "tests/support/shell.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int code;
-  std::string out;
-};
-Result run(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + " " + std::string(OGMSIM_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using Result = ogm_test::ShellResult;
+Result run(const std::string& args, const std::string& env = "") { return ogm_test::runOgmsim(args, env); }
+using ogm_test::slurp;
 const fs::path kDir = fs::path(OGM_BINARY_DIR) / "test_regress_runner";
 const std::string kScenario = std::string(OGM_SOURCE_DIR) + "/scenarios/intersection.yaml";
 const std::string kInput = std::string(OGM_SOURCE_DIR) + "/assets/golden/regression/inputs/street_eogm_last.npy";

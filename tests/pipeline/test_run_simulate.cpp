@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "pipeline/scenario_run.hpp"
+#include "tests/support/shell.hpp"
 
 namespace fs = std::filesystem;
 using namespace ogm;
@@ -29,12 +30,7 @@ struct OutDir {
   }
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ogm_test::slurp;
 
 /// The agent classes each bundled scenario promises (docs/SCENARIOS.md).
 const std::map<std::string, std::vector<std::string>> kPromises = {

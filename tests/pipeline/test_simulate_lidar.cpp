@@ -10,6 +10,7 @@
 
 #include "io/kitti.hpp"
 #include "pipeline/scenario_run.hpp"
+#include "tests/support/shell.hpp"
 
 namespace fs = std::filesystem;
 using namespace ogm;
@@ -25,12 +26,7 @@ struct TmpDir {
   }
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ogm_test::slurp;
 
 pipeline::SimulateResult run(const fs::path& out) {
   pipeline::SimulateOptions o;

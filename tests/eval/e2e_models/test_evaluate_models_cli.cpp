@@ -14,24 +14,14 @@
 #include "io/grids_h5.hpp"
 #include "io/kitti.hpp"
 #include "tests/eval/eval_fixture.hpp"
+#include "tests/support/shell.hpp"
 
 using namespace ogm_test;  // NOLINT: test fixture helpers
 
 namespace {
-struct Result {
-  int code;
-  std::string out;
-};
-Result run(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + " " + std::string(OGMSIM_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+using Result = ogm_test::ShellResult;
+Result run(const std::string& args, const std::string& env = "") { return ogm_test::runOgmsim(args, env); }
+int lines(const std::string& s) { return ogm_test::countLines(s); }
 }  // namespace
 
 // The `tiny_model` fixture (tests/model): tiny.yaml checkpoints trained once per ctest run.

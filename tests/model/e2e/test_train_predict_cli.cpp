@@ -13,29 +13,15 @@
 #include "io/dataset.hpp"
 #include "io/predictions.hpp"
 #include "tests/model/synthetic.hpp"
+#include "tests/support/shell.hpp"
 
 using namespace ogm;
 namespace fs = std::filesystem;
 
 namespace {
-struct Result {
-  int code;
-  std::string out;
-};
-Result run(const std::string& args) {
-  const std::string cmd = std::string(OGMSIM_BIN) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-int lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+using Result = ogm_test::ShellResult;
+Result run(const std::string& args, const std::string& env = "") { return ogm_test::runOgmsim(args, env); }
+int lines(const std::string& s) { return ogm_test::countLines(s); }
 const fs::path kDir = OGM_TINY_MODEL_DIR;
 const std::string kTiny = std::string(OGM_SOURCE_DIR) + "/predictor/configs/tiny.yaml";
 fs::path tmp(const std::string& n) {
@@ -43,10 +29,7 @@ fs::path tmp(const std::string& n) {
   fs::create_directories(d);
   return d / n;
 }
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(f), {}};
-}
+using ogm_test::slurp;
 }  // namespace
 
 TEST(TrainPredictCli, FixtureModelsExist) {

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "io/dataset.hpp"
+#include "tests/support/shell.hpp"
 
 namespace fs = std::filesystem;
 using namespace ogm;
@@ -25,24 +26,10 @@ const fs::path kReal = kDir / "real.h5";
 const std::string kScenario = std::string(OGM_SOURCE_DIR) + "/scenarios/intersection.yaml";
 const std::string kArgs = " --sequences 3 --run-frames 20 ";  // as the fixture, plus --out/--jobs
 
-struct Result {
-  int code;
-  std::string out;
-};
-Result sh(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) out += buf.data();
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using Result = ogm_test::ShellResult;
+Result sh(const std::string& cmd) { return ogm_test::shell(cmd); }
 Result ogmsim(const std::string& args) { return sh(std::string(OGMSIM_BIN) + " " + args); }
-int lines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+int lines(const std::string& s) { return ogm_test::countLines(s); }
 fs::path fresh(const std::string& name) {
   const fs::path d = kDir / name;
   fs::remove_all(d);
