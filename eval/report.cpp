@@ -63,23 +63,6 @@ std::string className(int c) { return std::string(core::agentClassName(static_ca
 
 double stepTime(const ReportInput& in, int k) { return (k + 1) * in.frame_dt; }
 
-std::string htmlEscape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else if (c == '"')
-      o += "&quot;";
-    else
-      o += c;
-  }
-  return o;
-}
-
 // Persistence rate at step k (1-based) pooled over classes, NaN when nothing was seen.
 double pooledRate(const MetricsSummary& m, int k) {
   std::size_t seen = 0, held = 0;
@@ -115,6 +98,23 @@ void checkInput(const ReportInput& in) {
 }
 
 }  // namespace
+
+std::string htmlEscape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
+  }
+  return o;
+}
 
 json metricsJson(const ReportInput& in) {
   json j;

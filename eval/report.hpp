@@ -57,4 +57,7 @@ std::string markdownTable(const ReportInput& in);
 /// folder or inconsistent input (a case's arrays not matching spec and models).
 ReportOutput writeReport(const ReportInput& in, const std::filesystem::path& dir);
 
+/// `s` with <, >, & and " replaced by their HTML entities (text and attribute values).
+std::string htmlEscape(const std::string& s);
+
 }  // namespace ogm::eval

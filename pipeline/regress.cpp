@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "core/error.hpp"
+#include "eval/report.hpp"
 #include "io/atomic.hpp"
 #include "io/scenario_yaml.hpp"
 #include "io/suite_yaml.hpp"
@@ -28,6 +29,8 @@ using nlohmann::json;
 
 namespace {
 
+using eval::htmlEscape;
+
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
@@ -39,23 +42,6 @@ void writeText(const fs::path& file, const std::string& text) {
     if (!o) throw core::Error("regress: cannot write " + file.string());
   }
   ap.commit();
-}
-
-std::string htmlEscape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else if (c == '"')
-      o += "&quot;";
-    else
-      o += c;
-  }
-  return o;
 }
 
 std::string fmt(double v) {
