@@ -57,9 +57,9 @@ if(OSMESA_INCLUDE_DIR AND OSMESA_LIBRARY)
   set(OSMESA_FOUND TRUE)
 endif()
 ogm_require(OSMESA_FOUND libosmesa6-dev)
-add_library(ogm_osmesa INTERFACE)
-target_include_directories(ogm_osmesa SYSTEM INTERFACE ${OSMESA_INCLUDE_DIR})
-target_link_libraries(ogm_osmesa INTERFACE ${OSMESA_LIBRARY})
+# Nothing links OSMesa: eval/render.cpp compiles against its header and loads the
+# library at run time (dlopen, $OGM_OSMESA_LIBRARY), so a machine without it still runs
+# everything but the renders. Configure requires it so the default build can render.
 
 find_path(PLPLOT_INCLUDE_DIR plplot/plplot.h)
 find_library(PLPLOT_LIBRARY plplot)
