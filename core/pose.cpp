@@ -1,5 +1,7 @@
 #include "core/pose.hpp"
 
+#include "core/config/sensor.hpp"
+
 namespace ogm::core {
 
 double wrapAngle(double a) {
@@ -36,6 +38,17 @@ Eigen::Vector2d Pose2::inverseTransform(const Eigen::Vector2d& p) const {
   const double c = std::cos(yaw), s = std::sin(yaw);
   const double dx = p.x() - x, dy = p.y() - y;
   return {c * dx + s * dy, -s * dx + c * dy};
+}
+
+Eigen::Isometry3d mountTransform(const SensorMount& m) {
+  const double d = kPi / 180.0;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = (Eigen::AngleAxisd(m.yaw_deg * d, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(m.pitch_deg * d, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(m.roll_deg * d, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  t.translation() = Eigen::Vector3d(m.x, m.y, m.z);
+  return t;
 }
 
 }  // namespace ogm::core

@@ -2,9 +2,12 @@
 // SE(2) poses in the world frame (SUMO network coordinates: x east, y north, metres)
 // and SUMO's angle convention (degrees clockwise from north).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace ogm::core {
+
+struct SensorMount;
 
 inline constexpr double kPi = 3.14159265358979323846;
 
@@ -31,5 +34,8 @@ struct Pose2 {
   /// Pose of `other` (parent frame) relative to this one: inverse() ∘ other.
   Pose2 between(const Pose2& other) const { return inverse().compose(other); }
 };
+
+/// A sensor mount as an isometry (sensor -> ego): translation (x, y, z), R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Isometry3d mountTransform(const SensorMount& m);
 
 }  // namespace ogm::core

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/pose.hpp"
 #include "io/atomic.hpp"
 #include "io/sensor_yaml.hpp"
 #include "io/yaml.hpp"
@@ -19,17 +20,6 @@ namespace fs = std::filesystem;
 using core::FineClass;
 
 namespace {
-
-Eigen::Isometry3d mountPose(const core::SensorMount& m) {
-  const double d = core::kPi / 180.0;
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = (Eigen::AngleAxisd(m.yaw_deg * d, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(m.pitch_deg * d, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(m.roll_deg * d, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  t.translation() = Eigen::Vector3d(m.x, m.y, m.z);
-  return t;
-}
 
 std::string frameName(std::size_t i, const char* ext) {
   char buf[32];
@@ -238,7 +228,7 @@ KittiWriter::~KittiWriter() = default;
 
 void KittiWriter::write(const core::LabeledCloud& cloud, const core::Pose2& ego_pose, double ego_z, double time) {
   if (finished_) throw core::Error("KittiWriter::write(...) : " + dir_.string() + " is already finished");
-  const Eigen::Isometry3d ego_to_sensor = mountPose(sensor_.mount).inverse();
+  const Eigen::Isometry3d ego_to_sensor = core::mountTransform(sensor_.mount).inverse();
   const std::size_t n = cloud.size();
   std::vector<float> pts(4 * n);
   std::vector<std::uint32_t> labels(n);
@@ -258,7 +248,8 @@ void KittiWriter::write(const core::LabeledCloud& cloud, const core::Pose2& ego_
   const std::size_t idx = times_.size();
   writeBinary(tmp_->tmp() / "velodyne" / frameName(idx, ".bin"), pts);
   writeBinary(tmp_->tmp() / "labels" / frameName(idx, ".label"), labels);
-  const Eigen::Isometry3d cam = egoPose3(ego_pose, ego_z) * mountPose(sensor_.mount) * kittiVeloToCam().inverse();
+  const Eigen::Isometry3d cam =
+      egoPose3(ego_pose, ego_z) * core::mountTransform(sensor_.mount) * kittiVeloToCam().inverse();
   if (idx == 0) first_cam_ = cam;
   poses_.push_back(first_cam_.inverse() * cam);
   times_.push_back(time);
@@ -316,7 +307,7 @@ KittiReader::KittiReader(fs::path dir, std::optional<core::SensorMount> mount) :
     columns_ = sensor_->columns;
   }
   if (mount) m = *mount;
-  sensor_to_ego_ = mountPose(m);
+  sensor_to_ego_ = core::mountTransform(m);
 
   tr_ = kittiVeloToCam();
   if (fs::exists(dir_ / "calib.txt")) {

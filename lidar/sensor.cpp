@@ -6,17 +6,6 @@
 
 namespace ogm::lidar {
 
-Eigen::Isometry3d mountTransform(const core::SensorMount& m) {
-  const double d = core::kPi / 180.0;
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = (Eigen::AngleAxisd(m.yaw_deg * d, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(m.pitch_deg * d, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(m.roll_deg * d, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  t.translation() = Eigen::Vector3d(m.x, m.y, m.z);
-  return t;
-}
-
 Sensor::Sensor(core::SensorConfig cfg) : cfg_(std::move(cfg)) {
   core::validateSensorConfig(cfg_);
   for (double e : core::beamElevationsDeg(cfg_)) elev_.push_back(e * core::kPi / 180.0);
@@ -28,7 +17,7 @@ Sensor::Sensor(core::SensorConfig cfg) : cfg_(std::move(cfg)) {
     cos_a_.push_back(static_cast<float>(std::cos(azimuth(c))));
     sin_a_.push_back(static_cast<float>(std::sin(azimuth(c))));
   }
-  mount_ = mountTransform(cfg_.mount);
+  mount_ = core::mountTransform(cfg_.mount);
 }
 
 double Sensor::azimuth(int column) const { return core::kPi - (column + 0.5) * 2.0 * core::kPi / cfg_.columns; }

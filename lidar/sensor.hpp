@@ -48,7 +48,4 @@ class Sensor {
   Eigen::Isometry3d mount_ = Eigen::Isometry3d::Identity();
 };
 
-/// Mount pose as an isometry (sensor -> ego): translation (x, y, z), R = Rz Ry Rx.
-Eigen::Isometry3d mountTransform(const core::SensorMount& m);
-
 }  // namespace ogm::lidar
