@@ -1,7 +1,10 @@
 #include "predictor/grid/grid_builder.hpp"
 
+#include <xmmintrin.h>  // SSE: part of the x86-64 baseline
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -16,6 +19,46 @@ namespace ogm::grid {
 namespace {
 
 constexpr int kK = core::kNumSmgmClasses;
+
+// Per-point quantities of step 3 for one block of points, branch-free over arrays
+// that never alias (__restrict) so GCC vectorises it: the grid cell (`spare` outside),
+// the azimuth bin and flags kCount (finite, at or below the height limit), kRay (also
+// outside the ego body), kGround, kInside; plus the block's counts for SweepStats.
+constexpr std::uint8_t kCount = 1, kRay = 2, kGround = 4, kInside = 8;
+struct PointParams {
+  float hl, inv, hr, hc, rows_f, cols_f, ego_hl, ego_hw, bin_scale;
+  std::uint32_t cols, spare, last_bin;
+};
+struct BlockCounts {
+  std::uint32_t ground = 0, above = 0, outside = 0;
+};
+BlockCounts pointBlock(const PointParams& p, std::size_t m, const float* __restrict xs, const float* __restrict ys,
+                       const float* __restrict zs, const float* __restrict az, const std::uint8_t* __restrict valid,
+                       const std::uint8_t* __restrict gnd, std::uint32_t* __restrict cell_out,
+                       std::uint32_t* __restrict bin_out, std::uint8_t* __restrict flag_out) {
+  std::uint32_t n_ground = 0, n_above = 0, n_outside = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const bool v = valid[j] != 0, g = gnd[j] != 0;
+    const float x = xs[j], y = ys[j];
+    const bool high = zs[j] > p.hl;
+    const bool count = v & !high;
+    const float fr = p.hr - y * p.inv, fc = p.hc + x * p.inv;
+    const bool inside = (fr >= 0.f) & (fr < p.rows_f) & (fc >= 0.f) & (fc < p.cols_f);
+    // Truncation is floor here: only in-grid (non-negative) values are converted.
+    const std::uint32_t row = static_cast<std::uint32_t>(static_cast<int>(inside ? fr : 0.f));
+    const std::uint32_t col = static_cast<std::uint32_t>(static_cast<int>(inside ? fc : 0.f));
+    cell_out[j] = inside ? row * p.cols + col : p.spare;
+    const bool body = (std::fabs(x) <= p.ego_hl) & (std::fabs(y) <= p.ego_hw);
+    // az * bin_scale lies in [0, bins]: the conversion gives what the size_t one did.
+    const std::uint32_t b = static_cast<std::uint32_t>(static_cast<int>(az[j] * p.bin_scale));
+    bin_out[j] = b < p.last_bin ? b : p.last_bin;
+    flag_out[j] = static_cast<std::uint8_t>(count * kCount + (count & !body) * kRay + g * kGround + inside * kInside);
+    n_ground += v & g;
+    n_above += v & high;
+    n_outside += count & !inside;
+  }
+  return {n_ground, n_above, n_outside};
+}
 
 void checkUnit(const char* name, double v) {
   if (!(v >= 0.0 && v <= 1.0))
@@ -103,69 +146,131 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
   remover_->classify(cloud, geo_, ground_);
 
   // 2. Per-point SMGM ids (labels stand in for a segmenter's output), optional noise.
-  const auto& lut = smgmLookup();
+  const std::uint8_t* lut = smgmLookup().data();
   point_ids_.resize(n);
-  const std::uint16_t* labels = cloud.label.data();
-  for (std::size_t i = 0; i < n; ++i) point_ids_[i] = lut[labels[i]];
+  {
+    const std::uint16_t* labels = cloud.label.data();
+    std::uint8_t* out = point_ids_.data();  // a local pointer: no reload of data() per point
+    for (std::size_t i = 0; i < n; ++i) out[i] = lut[labels[i]];
+  }
   applySegmentationNoise(cloud, cfg_.noise, frame_index, point_ids_);
   const std::uint8_t* ids = point_ids_.data();
 
   // 3. One pass over the points: occupied cells, per-bin first occupied range and last
   //    ground range, SMGM counts. Points inside the ego footprint do not occupy or end
   //    rays (the footprint gets mass_ego); points above the height limit are ignored.
-  occ_.assign(cells, 0);
-  free_.assign(cells, 0);
-  counts_.assign(cells * kK, 0);
-  bin_occ_.assign(static_cast<std::size_t>(bins), std::numeric_limits<float>::infinity());
-  bin_end_.assign(static_cast<std::size_t>(bins), -1.f);
+  //    Branch-light: a point outside the grid writes to one spare cell (index `cells`)
+  //    of occ_, free_ and counts_ instead of being tested again, and a ground
+  //    point's record is always written and kept only when inside the grid.
+  //    Consecutive points often share a count (a column of beams on one wall cell):
+  //    the running count stays in a register while the key repeats and the array is
+  //    read only when it changes (otherwise from a slot past the end that is never
+  //    written, a select rather than a branch, so the load waits on no store-to-load
+  //    forward). A bin's running min/max also stays in registers and is written back
+  //    when the bin changes (a branch: a sweep in column order changes bin every ~100
+  //    points). Both give exactly the counts and minima/maxima of updating the arrays
+  //    point by point.
+  //    The per-point cell, bin and flags come from a vectorised pass over blocks of
+  //    points (pointBlock) that stay in L1.
+  const std::size_t spare = cells;
+  occ_.assign(cells + 1, 0);
+  free_.assign(cells + 1, 0);
+  if (counts_.size() != (cells + 2) * kK || counts_dirty_) {
+    counts_.assign((cells + 2) * kK, 0);
+    counts_hi_.assign((cells + 1) * kK, 0);
+    counts_hi_cell_.assign(cells + 1, 0);
+  }
+  counts_dirty_ = true;  // until step 6 has cleared the rows it used
+  bin_occ_.assign(static_cast<std::size_t>(bins) + 1, std::numeric_limits<float>::infinity());
+  bin_end_.assign(static_cast<std::size_t>(bins) + 1, -1.f);
+  if (ground_pts_.size() < n) ground_pts_.resize(n);
   const float bin_scale = static_cast<float>(bins) / kTwoPi;
   const float hl = static_cast<float>(cfg_.height_limit);
   const float inv = static_cast<float>(1.0 / s.resolution);
   const float hr = static_cast<float>(s.rows * 0.5), hc = static_cast<float>(s.cols * 0.5);
   const float rows_f = static_cast<float>(s.rows), cols_f = static_cast<float>(s.cols);
   const float ego_hl = static_cast<float>(0.5 * cfg_.ego_length), ego_hw = static_cast<float>(0.5 * cfg_.ego_width);
+  const std::uint32_t cols_u = static_cast<std::uint32_t>(s.cols);
   const float* xs = cloud.x.data();
   const float* ys = cloud.y.data();
   const float* zs = cloud.z.data();
-  std::size_t ground_count = 0, above = 0, outside = 0;
-  ground_pts_.clear();
+  std::size_t ground_count = 0, above = 0, outside = 0, ng = 0;
   const std::uint8_t* valid = geo_.valid.data();
   const std::uint8_t* gnd = ground_.data();
   const float* az = geo_.azimuth.data();
   const float* rg = geo_.range.data();
-  std::uint32_t* counts = counts_.data();
+  std::uint8_t* counts = counts_.data();
+  std::uint32_t* counts_hi = counts_hi_.data();
+  std::uint8_t* counts_hi_cell = counts_hi_cell_.data();
   std::uint8_t* occ = occ_.data();
+  GroundPoint* gp = ground_pts_.data();
   float* bin_occ = bin_occ_.data();
   float* bin_end = bin_end_.data();
-  const std::size_t last_bin = bin_occ_.size() - 1;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!valid[i]) continue;
-    ground_count += gnd[i];
-    if (zs[i] > hl) {
-      ++above;
-      continue;
-    }
-    // Truncation is floor here: the range check comes first (no std::floor call).
-    const float fr = hr - ys[i] * inv, fc = hc + xs[i] * inv;
-    const bool inside = fr >= 0.f && fr < rows_f && fc >= 0.f && fc < cols_f;
-    std::int32_t cell = -1;
-    if (inside) {
-      cell = static_cast<std::int32_t>(fr) * s.cols + static_cast<std::int32_t>(fc);
-      ++counts[static_cast<std::size_t>(cell) * kK + ids[i]];
-    } else {
-      ++outside;
-    }
-    if (std::fabs(xs[i]) <= ego_hl && std::fabs(ys[i]) <= ego_hw) continue;  // the ego's own body
-    const std::size_t b = std::min(static_cast<std::size_t>(az[i] * bin_scale), last_bin);
-    const float r = rg[i];
-    if (gnd[i]) {
-      bin_end[b] = r > bin_end[b] ? r : bin_end[b];
-      if (cell >= 0) ground_pts_.push_back({static_cast<std::uint32_t>(cell), static_cast<std::uint32_t>(b), r});
-    } else {
-      bin_occ[b] = r < bin_occ[b] ? r : bin_occ[b];
-      if (cell >= 0) occ[cell] = 1;
+  const std::uint32_t last_bin = static_cast<std::uint32_t>(bins - 1), no_bin = static_cast<std::uint32_t>(bins);
+  const std::uint32_t no_key = static_cast<std::uint32_t>((cells + 1) * kK);  // never written
+  std::uint32_t prev_key = no_key, run_count = 0;
+  std::uint32_t prev_b = no_bin;  // the bin whose running min / max are run_occ / run_end
+  float run_occ = 0.f, run_end = 0.f;
+  const PointParams pp{
+      hl, inv, hr, hc, rows_f, cols_f, ego_hl, ego_hw, bin_scale, cols_u, static_cast<std::uint32_t>(spare), last_bin};
+  constexpr std::size_t kBlock = 1024;  // the block's per-point arrays stay in L1
+  std::uint32_t blk_cell[kBlock], blk_bin[kBlock];
+  std::uint8_t blk_flag[kBlock];
+  for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
+    const std::size_t m = std::min(kBlock, n - i0);
+    const BlockCounts bc =
+        pointBlock(pp, m, xs + i0, ys + i0, zs + i0, az + i0, valid + i0, gnd + i0, blk_cell, blk_bin, blk_flag);
+    ground_count += bc.ground;
+    above += bc.above;
+    outside += bc.outside;
+    const std::uint8_t* bids = ids + i0;
+    const float* brg = rg + i0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::uint8_t f = blk_flag[j];
+      if (!(f & kCount)) continue;
+      const std::uint32_t cell = blk_cell[j];
+      {
+        const std::uint32_t key = cell * kK + bids[j];
+        const std::uint32_t same = 0u - static_cast<std::uint32_t>(key == prev_key);  // all ones or zero
+        const std::uint32_t src = (no_key & same) | (key & ~same);
+        run_count = ((run_count & same) | (counts[src] & ~same)) + 1;
+        if (__builtin_expect(run_count == 256, 0)) {  // carry into the cell's 32-bit counts
+          counts_hi[key] += 256;
+          counts_hi_cell[cell] = 1;
+          run_count = 0;
+        }
+        counts[key] = static_cast<std::uint8_t>(run_count);
+        prev_key = key;
+      }
+      if (!(f & kRay)) continue;  // the ego's own body
+      const std::uint32_t b = blk_bin[j];
+      const float r = brg[j];
+      const bool g = (f & kGround) != 0;
+      if (b != prev_b) {  // rare in a sweep in column order: predictable
+        bin_end[prev_b] = run_end;
+        bin_occ[prev_b] = run_occ;
+        run_end = bin_end[b];
+        run_occ = bin_occ[b];
+        prev_b = b;
+      }
+      {
+        // A ground return may raise the bin's end, any other lower its first occupied
+        // range: max(g ? r : -inf, end) and min(g ? inf : r, occ) are exactly that
+        // (-inf > end and inf < occ are false). minss / maxss as intrinsics keep the
+        // running values in vector registers (GCC otherwise uses integer cmovs).
+        constexpr float kInfF = std::numeric_limits<float>::infinity();
+        const float to_end = g ? r : -kInfF, to_occ = g ? kInfF : r;
+        run_end = _mm_cvtss_f32(_mm_max_ss(_mm_set_ss(to_end), _mm_set_ss(run_end)));
+        run_occ = _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(to_occ), _mm_set_ss(run_occ)));
+      }
+      occ[g ? spare : cell] = 1;
+      gp[ng] = {cell, b, r};
+      ng += (f & (kGround | kInside)) == (kGround | kInside);
     }
   }
+  bin_end[prev_b] = run_end;  // the last bin's running values (or the spare slot)
+  bin_occ[prev_b] = run_occ;
+  occ[spare] = 0;
   stats_.ground = ground_count;
   stats_.above_limit = above;
   stats_.outside_grid = outside;
@@ -173,23 +278,31 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
   // 4. Free space: one 2-D ray per azimuth bin, then ground returns' own cells (up to
   //    and including their cell, when before the first occupied range of their bin).
   castRays();
-  for (const GroundPoint& g : ground_pts_) {
-    if (!occ[g.cell] && g.range < bin_occ[g.bin]) free_[g.cell] = 1;
+  std::uint8_t* fr_cells = free_.data();
+  for (std::size_t k = 0; k < ng; ++k) {
+    const GroundPoint& q = gp[k];
+    fr_cells[(!occ[q.cell]) & (q.range < bin_occ[q.bin]) ? q.cell : spare] = 1;  // no branch
   }
 
   // 5. Measurement masses: one measurement per cell.
   const float mo = static_cast<float>(cfg_.mass_occupied), mf = static_cast<float>(cfg_.mass_free);
   meas_.spec = s;
-  meas_.occ.assign(cells, 0.f);
-  meas_.free.assign(cells, 0.f);
-  for (std::size_t c = 0; c < cells; ++c) {
-    if (occ_[c]) {
-      meas_.occ[c] = mo;
-      ++stats_.occupied_cells;
-    } else if (free_[c]) {
-      meas_.free[c] = mf;
-      ++stats_.free_cells;
+  meas_.occ.resize(cells);
+  meas_.free.resize(cells);
+  {
+    float* m_occ = meas_.occ.data();
+    float* m_free = meas_.free.data();
+    const std::uint8_t* fc = free_.data();
+    std::size_t n_occ = 0, n_free = 0;
+    for (std::size_t c = 0; c < cells; ++c) {
+      const bool o = occ[c] != 0, f = !o && fc[c] != 0;
+      m_occ[c] = o ? mo : 0.f;
+      m_free[c] = f ? mf : 0.f;
+      n_occ += o;
+      n_free += f;
     }
+    stats_.occupied_cells = n_occ;
+    stats_.free_cells = n_free;
   }
   for (std::size_t c : ego_cells_) {
     if (!occ_[c]) {
@@ -202,8 +315,38 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
 
   // 6. SMGM: the priority rule per cell (semantic_grid.hpp); ego footprint optional.
   smgm_.spec = s;
+  //    Only cells holding a count are resolved (an untouched cell's counts are all
+  //    zero: id 0) and their count rows cleared again, so counts_ starts the next
+  //    sweep zeroed without a full clear. A cell holds a count when a low byte is
+  //    non-zero or it carried (a count of exactly 256 leaves the low byte 0).
   smgm_.ids.resize(cells);
-  for (std::size_t c = 0; c < cells; ++c) smgm_.ids[c] = resolveCell(&counts_[c * kK]);
+  static_assert(kK == 12, "the row test reads 8 + 4 bytes");
+  for (std::size_t c = 0; c < cells; ++c) {
+    std::uint8_t* low = counts + c * kK;
+    std::uint64_t w8;
+    std::uint32_t w4;
+    std::memcpy(&w8, low, 8);
+    std::memcpy(&w4, low + 8, 4);
+    if (!(w8 | w4 | counts_hi_cell[c])) {
+      smgm_.ids[c] = 0;
+      continue;
+    }
+    std::uint32_t row[kK];
+    for (int k = 0; k < kK; ++k) row[k] = low[k];
+    if (counts_hi_cell[c]) {
+      std::uint32_t* high = counts_hi + c * kK;
+      for (int k = 0; k < kK; ++k) row[k] += high[k];
+      std::fill(high, high + kK, 0u);
+      counts_hi_cell[c] = 0;
+    }
+    smgm_.ids[c] = resolveCell(row);
+    std::fill(low, low + kK, std::uint8_t{0});
+  }
+  // The outside points' row.
+  std::fill(counts + spare * kK, counts + (spare + 1) * kK, std::uint8_t{0});
+  std::fill(counts_hi + spare * kK, counts_hi + (spare + 1) * kK, 0u);
+  counts_hi_cell[spare] = 0;
+  counts_dirty_ = false;
   if (cfg_.smgm_ego_footprint) {
     for (std::size_t c : ego_cells_) smgm_.ids[c] = static_cast<std::uint8_t>(core::SmgmClass::kEgo);
   }
@@ -234,8 +377,23 @@ void GridBuilder::castRays() {
   const double u0 = s.cols * 0.5 + cfg_.sensor_x * inv, v0 = s.rows * 0.5 - cfg_.sensor_y * inv;
   const int col0 = static_cast<int>(std::floor(u0)), row0 = static_cast<int>(std::floor(v0));
   if (!s.contains(row0, col0)) return;  // sensor outside the grid: no rays through it
-  const double dtheta = 2.0 * core::kPi / bins;
   constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (rays_.size() != static_cast<std::size_t>(bins)) {
+    // Each bin's ray set-up depends on the configuration only: computed once.
+    rays_.resize(static_cast<std::size_t>(bins));
+    const double dtheta = 2.0 * core::kPi / bins;
+    for (int b = 0; b < bins; ++b) {
+      const double th = (b + 0.5) * dtheta;
+      const double du = std::cos(th) * inv, dv = -std::sin(th) * inv;  // cells per metre
+      Ray& ray = rays_[static_cast<std::size_t>(b)];
+      ray.sc = du > 0 ? 1 : -1;
+      ray.sr = dv > 0 ? 1 : -1;
+      ray.tc = du != 0 ? (du > 0 ? col0 + 1 - u0 : u0 - col0) / std::abs(du) : kInf;
+      ray.tr = dv != 0 ? (dv > 0 ? row0 + 1 - v0 : v0 - row0) / std::abs(dv) : kInf;
+      ray.dc = du != 0 ? 1.0 / std::abs(du) : kInf;
+      ray.dr = dv != 0 ? 1.0 / std::abs(dv) : kInf;
+    }
+  }
   for (int b = 0; b < bins; ++b) {
     double limit;  // [m]
     if (std::isfinite(bin_occ_[static_cast<std::size_t>(b)])) {
@@ -245,13 +403,11 @@ void GridBuilder::castRays() {
     } else {
       continue;
     }
-    const double th = (b + 0.5) * dtheta;
-    const double du = std::cos(th) * inv, dv = -std::sin(th) * inv;  // cells per metre
+    const Ray& ray = rays_[static_cast<std::size_t>(b)];
     int col = col0, row = row0;
-    const int sc = du > 0 ? 1 : -1, sr = dv > 0 ? 1 : -1;
-    double tc = du != 0 ? (du > 0 ? col + 1 - u0 : u0 - col) / std::abs(du) : kInf;
-    double tr = dv != 0 ? (dv > 0 ? row + 1 - v0 : v0 - row) / std::abs(dv) : kInf;
-    const double dc = du != 0 ? 1.0 / std::abs(du) : kInf, dr = dv != 0 ? 1.0 / std::abs(dv) : kInf;
+    const int sc = ray.sc, sr = ray.sr;
+    double tc = ray.tc, tr = ray.tr;
+    const double dc = ray.dc, dr = ray.dr;
     while (true) {
       const std::size_t idx = s.index(row, col);
       if (occ_[idx]) break;

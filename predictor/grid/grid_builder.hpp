@@ -68,15 +68,27 @@ class GridBuilder {
   core::GridBuilderConfig cfg_;
   std::unique_ptr<GroundRemover> remover_;
   SweepGeometry geo_;
+  // occ_, free_ and counts_ hold one spare cell past the grid (see addSweep).
   std::vector<std::uint8_t> ground_, point_ids_, occ_, free_, ego_cells_mask_;
   std::vector<std::size_t> ego_cells_;
   struct GroundPoint {
     std::uint32_t cell, bin;
     float range;
   };
-  std::vector<GroundPoint> ground_pts_;
+  std::vector<GroundPoint> ground_pts_;  ///< sized to the largest cloud so far
   std::vector<float> bin_occ_, bin_end_;
-  std::vector<std::uint32_t> counts_;
+  // SMGM counts per (cell, id): the low 8 bits here (a compact array the per-point pass
+  // keeps in cache), each carry of 256 in counts_hi_ (flagged per cell). All zero
+  // between sweeps (rows cleared as they are resolved).
+  std::vector<std::uint8_t> counts_;
+  std::vector<std::uint32_t> counts_hi_;
+  std::vector<std::uint8_t> counts_hi_cell_;
+  bool counts_dirty_ = false;  ///< set while a sweep's counts are in counts_
+  struct Ray {                 ///< one azimuth bin's 2-D ray from the sensor cell
+    int sc, sr;                ///< column / row step
+    double tc, tr, dc, dr;     ///< distance to the first column / row crossing, between crossings [m]
+  };
+  std::vector<Ray> rays_;  ///< per bin, computed on the first sweep (configuration only)
   core::EvidentialGrid meas_, posterior_, shifted_;
   core::SemanticGrid smgm_;
   std::vector<float> conflict_;

@@ -1,5 +1,7 @@
 #include "predictor/grid/ground_removal.hpp"
 
+#include <xmmintrin.h>  // SSE: part of the x86-64 baseline
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -29,8 +31,8 @@ class RegionGrowing final : public GroundRemover {
     sectors_ = c.sectors;
     rings_ = static_cast<int>(std::ceil(c.max_range / c.ring_width));
     const std::size_t n = static_cast<std::size_t>(sectors_) * static_cast<std::size_t>(rings_);
-    minz_.resize(n);
-    maxz_.resize(n);
+    minz_.resize(n + 1);  // + a read-only slot for step 1
+    maxz_.resize(n + 1);
     est_.resize(n);
     gap_.resize(n);
   }
@@ -38,7 +40,7 @@ class RegionGrowing final : public GroundRemover {
 
   void classify(const core::LabeledCloud& cloud, const SweepGeometry& geo, std::vector<std::uint8_t>& ground) override {
     const std::size_t n = cloud.size();
-    ground.assign(n, 0);
+    ground.resize(n);  // every entry written in step 3
     cell_.resize(n);
     std::fill(minz_.begin(), minz_.end(), std::numeric_limits<float>::infinity());
     std::fill(maxz_.begin(), maxz_.end(), -std::numeric_limits<float>::infinity());
@@ -47,24 +49,42 @@ class RegionGrowing final : public GroundRemover {
     const int last_s = sectors_ - 1, last_k = rings_ - 1;
     const float* zs = cloud.z.data();
     // 1. Lowest and highest return per polar cell (sector-major: a radial walk is
-    //    contiguous). Points beyond max_range do not shape the grid (flagged by the
-    //    top bit of their cell index) and are judged against their sector's last ring.
-    constexpr std::uint32_t kFar = 0x80000000u;
+    //    contiguous). Points beyond max_range do not shape the grid and are judged
+    //    against their sector's last ring. Each point gets an index into the threshold
+    //    table of step 3: its cell c (< cells), cells + c for a far point, 2 cells for a
+    //    non-finite one. The index pass is branch-free and vectorises; the min/max
+    //    scatter after it touches only the near points.
+    const std::uint32_t cells = static_cast<std::uint32_t>(est_.size());
     const float max_r = static_cast<float>(rings_) * static_cast<float>(cfg_.ring_width);
+    polarIndex(geo.valid.data(), geo.azimuth.data(), geo.range.data(), cell_.data(), n, sector_scale, inv_rw, last_s,
+               last_k, rings_, max_r, cells);
+    const std::uint32_t* ci = cell_.data();
+    float* minz = minz_.data();
+    float* maxz = maxz_.data();
+    // Consecutive points often share a cell (a wall seen by a column of beams): the
+    // running min/max stays in registers while the cell repeats instead of being read
+    // back from the value just stored (a store-to-load forward per point). The arrays
+    // are written every point, so they always hold the same minima and maxima.
+    std::uint32_t prev = cells;  // no cell
+    float run_min = 0.f, run_max = 0.f;
     for (std::size_t i = 0; i < n; ++i) {
-      if (!geo.valid[i]) continue;
-      const int s = std::min(static_cast<int>(geo.azimuth[i] * sector_scale), last_s);
-      const float r = geo.range[i];
-      if (r >= max_r) {
-        cell_[i] = static_cast<std::uint32_t>(s * rings_ + last_k) | kFar;
-        continue;
-      }
-      const std::uint32_t c = static_cast<std::uint32_t>(s * rings_ + std::min(static_cast<int>(r * inv_rw), last_k));
-      cell_[i] = c;
+      const std::uint32_t c = ci[i];
+      if (c >= cells) continue;
       const float z = zs[i];
-      minz_[c] = z < minz_[c] ? z : minz_[c];
-      maxz_[c] = z > maxz_[c] ? z : maxz_[c];
+      if (c != prev) {
+        run_min = minz[c];
+        run_max = maxz[c];
+        prev = c;
+      }
+      // minss / maxss are `z < m ? z : m` / `z > m ? z : m` exactly; written as
+      // intrinsics because GCC otherwise moves the floats through integer cmovs,
+      // which lengthens the chain through run_min / run_max.
+      run_min = _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(z), _mm_set_ss(run_min)));
+      run_max = _mm_cvtss_f32(_mm_max_ss(_mm_set_ss(z), _mm_set_ss(run_max)));
+      minz[c] = run_min;
+      maxz[c] = run_max;
     }
+
     // 2. Grow ground outwards ring by ring. Inside the seed radius the reference is the
     //    ego's own ground (z = 0 in the ego frame); beyond, a cell is ground when its
     //    lowest return is within max_step + max_slope * distance of the ground estimate
@@ -126,21 +146,43 @@ class RegionGrowing final : public GroundRemover {
     }
     // 3. A point is ground when it lies within point_tolerance above its cell's ground.
     //    Cells with vertical structure (a wall's or a car's foot) use the tighter
-    //    vertical_tolerance so the structure's lowest returns stay non-ground.
+    //    vertical_tolerance so the structure's lowest returns stay non-ground. The
+    //    per-cell threshold est + tolerance is the same float sum the per-point test
+    //    made; far points use tol (no vertical test), non-finite ones NaN (never ground).
     const float tol = static_cast<float>(cfg_.point_tolerance), vtol = static_cast<float>(cfg_.vertical_tolerance);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!geo.valid[i]) continue;
-      const std::uint32_t c = cell_[i] & ~kFar;
-      const bool vertical = !(cell_[i] & kFar) && maxz_[c] - minz_[c] > vspread;
-      ground[i] = zs[i] <= est_[c] + (vertical ? vtol : tol);
+    thr_.resize(2 * static_cast<std::size_t>(cells) + 1);
+    for (std::size_t c = 0; c < cells; ++c) {
+      const bool vertical = maxz_[c] - minz_[c] > vspread;
+      thr_[c] = est_[c] + (vertical ? vtol : tol);
+      thr_[cells + c] = est_[c] + tol;
     }
+    thr_[2 * static_cast<std::size_t>(cells)] = std::numeric_limits<float>::quiet_NaN();
+    const float* thr = thr_.data();
+    std::uint8_t* gd = ground.data();
+    for (std::size_t i = 0; i < n; ++i) gd[i] = zs[i] <= thr[ci[i]];
   }
 
  private:
   core::GroundRemovalConfig cfg_;
   int sectors_ = 0, rings_ = 0;
-  std::vector<float> minz_, maxz_, est_, gap_;
+  std::vector<float> minz_, maxz_, est_, gap_, thr_;
   std::vector<std::uint32_t> cell_;
+
+  // Step 1's index per point (see classify()); __restrict parameters so GCC vectorises.
+  static void polarIndex(const std::uint8_t* __restrict valid, const float* __restrict az, const float* __restrict rg,
+                         std::uint32_t* __restrict out, std::size_t n, float sector_scale, float inv_rw, int last_s,
+                         int last_k, int rings, float max_r, std::uint32_t cells) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const int s = std::min(static_cast<int>(az[i] * sector_scale), last_s);
+      const float r = rg[i];
+      const bool far = r >= max_r;
+      // r clamped before the conversion so a far point's ring stays representable.
+      const int k = std::min(static_cast<int>(std::min(r, max_r) * inv_rw), last_k);
+      const int near_c = s * rings + k, far_c = s * rings + last_k;
+      const std::uint32_t c = far ? cells + static_cast<std::uint32_t>(far_c) : static_cast<std::uint32_t>(near_c);
+      out[i] = valid[i] ? c : 2 * cells;
+    }
+  }
 };
 
 class FixedHeight final : public GroundRemover {

@@ -21,6 +21,11 @@ int smgmTier(std::uint8_t id) {
   }
 }
 
+namespace {
+// smgmTier() for ids 0 .. kNumSmgmClasses - 1, as a table (resolveCell runs per cell).
+constexpr std::array<int, core::kNumSmgmClasses> kTier = {0, 3, 3, 3, 3, 2, 2, 2, 1, 1, 4, 2};
+}  // namespace
+
 std::uint8_t resolveCell(const std::uint32_t* counts) {
   std::uint8_t best = 0;
   int best_tier = 0;
@@ -28,7 +33,7 @@ std::uint8_t resolveCell(const std::uint32_t* counts) {
   for (int id = 1; id < core::kNumSmgmClasses; ++id) {
     const std::uint32_t n = counts[id];
     if (n == 0) continue;
-    const int t = smgmTier(static_cast<std::uint8_t>(id));
+    const int t = kTier[static_cast<std::size_t>(id)];
     if (t > best_tier || (t == best_tier && n > best_count)) {
       best = static_cast<std::uint8_t>(id);
       best_tier = t;

@@ -1,29 +1,49 @@
 #include "predictor/grid/sweep_geometry.hpp"
 
+#include <algorithm>
+
 namespace ogm::grid {
+namespace {
+
+// One block of points; returns its non-finite count. Every operation is unconditional
+// and `?:` only selects between finished values, and the arrays are __restrict
+// parameters (distinct vectors), so GCC vectorises the loop with SSE2 (4 points per
+// instruction); -fno-trapping-math (CMakeLists.txt) lets it evaluate the arithmetic of
+// non-finite lanes, whose results are then discarded.
+std::uint32_t geometryBlock(const float* __restrict xs, const float* __restrict ys, const float* __restrict zs,
+                            std::uint8_t* __restrict vd, float* __restrict rg, float* __restrict az, std::uint32_t n,
+                            float sx, float sy) {
+  std::uint32_t bad = 0;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    // Finite iff |v| <= FLT_MAX (NaN compares false).
+    const float lim = 3.402823466e38f;
+    const bool ok = (std::fabs(xs[i]) <= lim) & (std::fabs(ys[i]) <= lim) & (std::fabs(zs[i]) <= lim);
+    vd[i] = ok;
+    bad += 1u - static_cast<std::uint32_t>(ok);
+    // A non-finite point gets range 0 and azimuth 0 (what (0, 0) gives): its lanes
+    // compute garbage that the final selects drop.
+    const float dx = xs[i] - sx, dy = ys[i] - sy;
+    const float r = std::sqrt(dx * dx + dy * dy), a = fastAzimuth(dy, dx);
+    rg[i] = ok ? r : 0.f;
+    az[i] = ok ? a : 0.f;
+  }
+  return bad;
+}
+
+}  // namespace
 
 void SweepGeometry::compute(const core::LabeledCloud& cloud, float sx, float sy) {
   const std::size_t n = cloud.size();
   valid.resize(n);
   range.resize(n);
   azimuth.resize(n);
-  non_finite = 0;
-  const float* xs = cloud.x.data();
-  const float* ys = cloud.y.data();
-  const float* zs = cloud.z.data();
-  std::uint8_t* vd = valid.data();
-  float* rg = range.data();
-  float* az = azimuth.data();
+  // Blocks of 2^20 points keep the count's 32-bit lanes from overflowing.
+  constexpr std::size_t kBlock = std::size_t{1} << 20;
   std::size_t bad = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    // Finite iff |v| <= FLT_MAX (NaN compares false), written so the loop vectorises.
-    const float lim = 3.402823466e38f;
-    const bool ok = (std::fabs(xs[i]) <= lim) & (std::fabs(ys[i]) <= lim) & (std::fabs(zs[i]) <= lim);
-    vd[i] = ok;
-    bad += !ok;
-    const float dx = ok ? xs[i] - sx : 0.f, dy = ok ? ys[i] - sy : 0.f;
-    rg[i] = std::sqrt(dx * dx + dy * dy);
-    az[i] = fastAzimuth(dy, dx);
+  for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
+    const auto m = static_cast<std::uint32_t>(std::min(kBlock, n - i0));
+    bad += geometryBlock(cloud.x.data() + i0, cloud.y.data() + i0, cloud.z.data() + i0, valid.data() + i0,
+                         range.data() + i0, azimuth.data() + i0, m, sx, sy);
   }
   non_finite = bad;
 }

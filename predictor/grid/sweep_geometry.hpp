@@ -1,6 +1,7 @@
 #pragma once
 // Per-point quantities every grid-builder stage needs, computed once per sweep:
 // finiteness, horizontal range and azimuth from the sensor (2-D, ego frame).
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -15,16 +16,21 @@ inline constexpr float kTwoPi = 6.28318530717958647692f;
 /// atan2 in [0, 2 pi) with a 7th-order minimax polynomial (max error ~1e-5 rad), a
 /// few times faster than std::atan2; enough for azimuth bins of 0.1 deg and wider.
 inline float fastAzimuth(float y, float x) {
-  // Branch-free (selects only) so the per-point loop vectorises.
+  // Branch-free: every arithmetic operation runs unconditionally and `?:` only selects
+  // between finished values, so GCC if-converts and vectorises the per-point loop.
+  // max/min stand for the selects on `ay > ax` (equal values when they tie).
   const float ax = std::fabs(x), ay = std::fabs(y);
   const bool steep = ay > ax;
-  const float mx = steep ? ay : ax, mn = steep ? ax : ay;
+  const float mx = std::max(ax, ay), mn = std::min(ax, ay);
   const float a = mn / (mx > 0.f ? mx : 1.f);
   const float s = a * a;
   float r = ((-0.0464964749f * s + 0.15931422f) * s - 0.327622764f) * s * a + a;
-  r = steep ? 1.57079632679489662f - r : r;
-  r = x < 0.f ? 3.14159265358979324f - r : r;
-  r = y < 0.f ? kTwoPi - r : r;
+  const float r_steep = 1.57079632679489662f - r;
+  r = steep ? r_steep : r;
+  const float r_left = 3.14159265358979324f - r;
+  r = x < 0.f ? r_left : r;
+  const float r_low = kTwoPi - r;
+  r = y < 0.f ? r_low : r;
   return r >= kTwoPi ? 0.f : r;
 }
 

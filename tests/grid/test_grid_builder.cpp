@@ -238,3 +238,33 @@ TEST(GridBuilder, BuildFrameFillsMaskAndAgents) {
   EXPECT_EQ(b.config().ego_length, 5.0);
   EXPECT_FLOAT_EQ(f.eogm.occ[at(b.spec(), 2.3, 0.1)], 1.f);  // 5 m footprint
 }
+
+// SMGM counts beyond 8 bits (the builder keeps the low byte per cell and id and carries
+// into 32-bit counts): 600 vegetation against 400 building points in one cell, in runs
+// and interleaved, must give vegetation; the next sweep starts from zero counts.
+TEST(GridBuilder, SmgmCountsCarryPastAByteAndReset) {
+  const auto veg = static_cast<std::uint16_t>(core::FineClass::kVegetation);
+  auto point = [](float x, std::uint16_t label) {
+    core::LabeledPoint p;
+    p.x = x;
+    p.y = 5.0f;
+    p.z = 1.0f;
+    p.label = label;
+    return p;
+  };
+  core::LabeledCloud runs, mixed, few;
+  for (int i = 0; i < 600; ++i) runs.push_back(point(5.0f, veg));
+  for (int i = 0; i < 400; ++i) runs.push_back(point(5.0f, kBuilding));
+  for (int i = 0; i < 1000; ++i) mixed.push_back(point(5.0f, i % 5 < 3 ? veg : kBuilding));
+  for (int i = 0; i < 3; ++i) few.push_back(point(5.0f, kBuilding));
+  grid::GridBuilder b(perSweep());
+  const std::size_t cell = at(b.spec(), 5.0, 5.0);
+  const auto veg_id = static_cast<std::uint8_t>(core::SmgmClass::kVegetation);
+  const auto building_id = static_cast<std::uint8_t>(core::SmgmClass::kBuilding);
+  b.addSweep(runs, {});
+  EXPECT_EQ(b.smgm().ids[cell], veg_id);
+  b.addSweep(mixed, {});
+  EXPECT_EQ(b.smgm().ids[cell], veg_id);
+  b.addSweep(few, {});
+  EXPECT_EQ(b.smgm().ids[cell], building_id);
+}

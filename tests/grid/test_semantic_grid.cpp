@@ -105,3 +105,34 @@ TEST(SemanticGrid, EveryLabelVariantRemapsTheBuiltGrid) {
   EXPECT_EQ(core::remap(10, core::LabelVariant::kSix), 6);
   EXPECT_EQ(core::remap(10, core::LabelVariant::kBinary), 2);
 }
+
+// resolveCell (table-driven tiers) against the rule written out with smgmTier, on
+// random counts: few classes per cell, small and large (> 255, > 65535) counts.
+TEST(SemanticGrid, ResolveCellMatchesTierRule) {
+  std::uint64_t state = 12345;
+  auto next = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<std::uint32_t>(state >> 33);
+  };
+  for (int trial = 0; trial < 20000; ++trial) {
+    std::uint32_t counts[core::kNumSmgmClasses] = {};
+    const int present = static_cast<int>(next() % 5);
+    for (int k = 0; k < present; ++k) {
+      const std::uint32_t scale = (next() % 3 == 0) ? 70000u : (next() % 2 ? 300u : 4u);
+      counts[1 + next() % (core::kNumSmgmClasses - 1)] += next() % scale;
+    }
+    std::uint8_t want = 0;
+    int want_tier = 0;
+    std::uint32_t want_count = 0;
+    for (int c = 1; c < core::kNumSmgmClasses; ++c) {
+      if (!counts[c]) continue;
+      const int t = grid::smgmTier(static_cast<std::uint8_t>(c));
+      if (t > want_tier || (t == want_tier && counts[c] > want_count)) {
+        want = static_cast<std::uint8_t>(c);
+        want_tier = t;
+        want_count = counts[c];
+      }
+    }
+    ASSERT_EQ(grid::resolveCell(counts), want) << "trial " << trial;
+  }
+}
