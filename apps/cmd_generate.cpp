@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "apps/command.hpp"
 #include "core/error.hpp"
@@ -64,6 +65,24 @@ class ProgressPrinter {
   double last_ = -1e9;
 };
 
+/// Seconds since this process started (/proc/self/stat field 22), or -1 if unknown: the
+/// stats' process_wall_s, which includes the start-up before generate() (shared
+/// libraries, LibTorch's static initialisation, loading the scenarios).
+double processAgeSeconds() {
+  std::ifstream stat("/proc/self/stat"), up("/proc/uptime");
+  std::string line;
+  double uptime = 0;
+  if (!std::getline(stat, line) || !(up >> uptime)) return -1;
+  const auto rp = line.rfind(')');  // the command name may hold spaces
+  if (rp == std::string::npos) return -1;
+  std::istringstream rest(line.substr(rp + 2));
+  std::string field;
+  for (int i = 3; i <= 22 && rest >> field; ++i) {
+    if (i == 22) return uptime - std::stod(field) / static_cast<double>(::sysconf(_SC_CLK_TCK));
+  }
+  return -1;
+}
+
 struct Args {
   pipeline::GenerateOptions opts;
   std::vector<std::string> scenarios;
@@ -116,6 +135,7 @@ const bool registered = registerCommand(
            o.shard_index = i;
            o.shard_count = n;
          }
+         o.content_hash = !a->stats.empty();
          ::signal(SIGXFSZ, SIG_IGN);  // a file-size limit is a clean "disk full" error, not a crash
          ProgressPrinter printer;
          o.progress = [&printer](const pipeline::GenerateProgress& p) { printer(p); };
@@ -131,8 +151,9 @@ const bool registered = registerCommand(
            throw;
          }
          printer.clearLine();
-         const auto j = r.toJson();
+         auto j = r.toJson();
          if (!a->stats.empty()) {
+           j["process_wall_s"] = processAgeSeconds();
            std::ofstream f(a->stats);
            f << j.dump(2) << "\n";
            if (!f) throw core::Error(a->stats + ": cannot write the statistics file");

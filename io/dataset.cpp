@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <deque>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -54,36 +55,77 @@ h5::Dims withRows(hsize_t n, const h5::Dims& row) {
   return d;
 }
 
-// HDF5's shuffle filter: byte j of element i goes to j * n + i.
-std::vector<std::uint8_t> shuffleBytes(const std::uint8_t* in, std::size_t bytes, std::size_t elem) {
-  std::vector<std::uint8_t> out(bytes);
-  if (elem <= 1) {
-    std::memcpy(out.data(), in, bytes);
-    return out;
+// Compresses chunks in HDF5's shuffle + deflate filter format (zlib stream, as the
+// deflate filter writes it). One per thread: the input and output buffers and the zlib
+// state are reused from chunk to chunk (no zero-filled megabytes per window).
+class ChunkEncoder {
+ public:
+  ChunkEncoder() = default;
+  ~ChunkEncoder() {
+    if (level_ >= 0) deflateEnd(&zs_);
   }
-  const std::size_t n = bytes / elem;
-  for (std::size_t j = 0; j < elem; ++j) {
-    std::uint8_t* o = out.data() + j * n;
-    for (std::size_t i = 0; i < n; ++i) o[i] = in[i * elem + j];
-  }
-  return out;
-}
+  ChunkEncoder(const ChunkEncoder&) = delete;
+  ChunkEncoder& operator=(const ChunkEncoder&) = delete;
 
-// Deflate an already shuffled chunk as HDF5's deflate filter does (zlib compress2).
-std::vector<std::uint8_t> deflateChunk(std::vector<std::uint8_t> shuffled, int level) {
-  if (level <= 0) return shuffled;
-  uLongf out_len = compressBound(static_cast<uLong>(shuffled.size()));
-  std::vector<std::uint8_t> out(out_len);
-  if (compress2(out.data(), &out_len, shuffled.data(), static_cast<uLong>(shuffled.size()), level) != Z_OK) {
-    throw core::Error("encodeSequence(...) : zlib compression failed");
+  /// Scratch input of `bytes` (contents unspecified until written).
+  std::uint8_t* input(std::size_t bytes) {
+    if (in_size_ < bytes) {
+      in_.reset(new std::uint8_t[bytes]);  // default-initialised: not zeroed
+      in_size_ = bytes;
+    }
+    return in_.get();
   }
-  out.resize(out_len);
-  return out;
-}
+  /// Deflate the first `bytes` of input() (already shuffled).
+  std::vector<std::uint8_t> deflate(std::size_t bytes, int level) {
+    if (level <= 0) return std::vector<std::uint8_t>(in_.get(), in_.get() + bytes);
+    if (level_ != level) {
+      if (level_ >= 0) deflateEnd(&zs_);
+      zs_ = z_stream{};
+      if (deflateInit(&zs_, level) != Z_OK) throw core::Error("encodeSequence(...) : zlib initialisation failed");
+      level_ = level;
+    } else if (deflateReset(&zs_) != Z_OK) {
+      throw core::Error("encodeSequence(...) : zlib reset failed");
+    }
+    const std::size_t bound = deflateBound(&zs_, static_cast<uLong>(bytes));
+    if (out_size_ < bound) {
+      out_.reset(new std::uint8_t[bound]);
+      out_size_ = bound;
+    }
+    zs_.next_in = in_.get();
+    zs_.avail_in = static_cast<uInt>(bytes);
+    zs_.next_out = out_.get();
+    zs_.avail_out = static_cast<uInt>(bound);
+    if (::deflate(&zs_, Z_FINISH) != Z_STREAM_END) throw core::Error("encodeSequence(...) : zlib compression failed");
+    return std::vector<std::uint8_t>(out_.get(), out_.get() + zs_.total_out);
+  }
+  /// Shuffle (byte j of element i goes to j * n + i, HDF5's shuffle filter) and deflate.
+  /// (level 0: the plain bytes, as the unfiltered datasets of a deflate-0 file expect).
+  std::vector<std::uint8_t> encode(const void* data, std::size_t bytes, std::size_t elem, int level) {
+    const auto* src = static_cast<const std::uint8_t*>(data);
+    if (level <= 0) return std::vector<std::uint8_t>(src, src + bytes);
+    std::uint8_t* dst = input(bytes);
+    if (elem <= 1) {
+      std::memcpy(dst, src, bytes);
+    } else {
+      const std::size_t n = bytes / elem;
+      for (std::size_t j = 0; j < elem; ++j) {
+        std::uint8_t* o = dst + j * n;
+        for (std::size_t i = 0; i < n; ++i) o[i] = src[i * elem + j];
+      }
+    }
+    return deflate(bytes, level);
+  }
 
-// One chunk in HDF5's shuffle + deflate filter format.
-std::vector<std::uint8_t> encodeChunk(const void* data, std::size_t bytes, std::size_t elem, int level) {
-  return deflateChunk(shuffleBytes(static_cast<const std::uint8_t*>(data), bytes, elem), level);
+ private:
+  z_stream zs_{};
+  int level_ = -1;
+  std::unique_ptr<std::uint8_t[]> in_, out_;
+  std::size_t in_size_ = 0, out_size_ = 0;
+};
+
+ChunkEncoder& chunkEncoder() {
+  thread_local ChunkEncoder enc;
+  return enc;
 }
 
 template <typename T>
@@ -170,6 +212,11 @@ struct SplitSets {
   std::array<H5::DataSet, 6> arrays;
   H5::DataSet scenario, run_seed, start_step;
   std::size_t rows = 0;
+  // Writer: metadata of rows appended one at a time, written in one go by flushMeta()
+  // (each HDF5 variable-length string write costs a zeroed 1 MiB conversion buffer).
+  std::vector<std::string> pending_scenario;
+  std::vector<std::uint64_t> pending_seed;
+  std::vector<std::int32_t> pending_step;
 };
 
 // Simple agent ordering for "nearest M": squared distance, then id.
@@ -344,14 +391,26 @@ SampleBatch toBatch(const core::Sequence& seq, const core::GridSpec& grid, int m
 
 EncodedSequence encodeSequence(const core::Sequence& seq, const core::GridSpec& grid, int max_agents, int deflate,
                                int sequence_length) {
+  SequenceView v;
+  v.scenario = seq.scenario;
+  v.run_seed = seq.run_seed;
+  v.start_step = seq.start_step;
+  v.frames.reserve(seq.frames.size());
+  for (const auto& f : seq.frames) v.frames.push_back(&f);
+  return encodeSequence(v, grid, max_agents, deflate, sequence_length);
+}
+
+EncodedSequence encodeSequence(const SequenceView& seq, const core::GridSpec& grid, int max_agents, int deflate,
+                               int sequence_length) {
   const std::string who = "encodeSequence(" + seq.scenario + ", seed " + std::to_string(seq.run_seed) + ")";
   if (static_cast<int>(seq.frames.size()) != sequence_length) {
     throw core::Error(who + " : " + std::to_string(seq.frames.size()) + " frames, expected " +
                       std::to_string(sequence_length));
   }
+  if (max_agents < 0) throw core::Error(who + " : negative max_agents");
   const std::size_t C = grid.cellCount(), T = static_cast<std::size_t>(sequence_length);
   for (std::size_t t = 0; t < T; ++t) {
-    const core::Frame& f = seq.frames[t];
+    const core::Frame& f = *seq.frames[t];
     if (f.eogm.occ.size() != C || f.eogm.free.size() != C || f.smgm.ids.size() != C || f.dynamic_mask.size() != C) {
       throw core::Error(who + " : frame " + std::to_string(t) + " grids do not match the dataset grid " + grid.str());
     }
@@ -361,16 +420,25 @@ EncodedSequence encodeSequence(const core::Sequence& seq, const core::GridSpec& 
   e.run_seed = seq.run_seed;
   e.start_step = seq.start_step;
   e.deflate = deflate;
+  e.chunks.reserve(kArrayNames.size());
+  ChunkEncoder& enc = chunkEncoder();
   // eogm [T, 2, H, W] float32, shuffled straight from the frames (HDF5's shuffle filter:
   // byte plane j of every element, one plane after the other).
-  {
+  if (deflate <= 0) {  // no filters: the plain floats
+    std::uint8_t* raw = enc.input(T * 2 * C * 4);
+    for (std::size_t t = 0; t < T; ++t) {
+      std::memcpy(raw + (t * 2) * C * 4, seq.frames[t]->eogm.occ.data(), C * 4);
+      std::memcpy(raw + (t * 2 + 1) * C * 4, seq.frames[t]->eogm.free.data(), C * 4);
+    }
+    e.chunks.push_back(enc.deflate(T * 2 * C * 4, deflate));
+  } else {
     const std::size_t n = T * 2 * C;
-    std::vector<std::uint8_t> planes(n * 4);
+    std::uint8_t* planes = enc.input(n * 4);
     for (std::size_t t = 0; t < T; ++t) {
       for (int ch = 0; ch < 2; ++ch) {
-        const float* src = ch == 0 ? seq.frames[t].eogm.occ.data() : seq.frames[t].eogm.free.data();
+        const float* src = ch == 0 ? seq.frames[t]->eogm.occ.data() : seq.frames[t]->eogm.free.data();
         const std::size_t base = (t * 2 + static_cast<std::size_t>(ch)) * C;
-        std::uint8_t* p0 = planes.data() + base;
+        std::uint8_t* p0 = planes + base;
         std::uint8_t* p1 = p0 + n;
         std::uint8_t* p2 = p1 + n;
         std::uint8_t* p3 = p2 + n;
@@ -384,36 +452,236 @@ EncodedSequence encodeSequence(const core::Sequence& seq, const core::GridSpec& 
         }
       }
     }
-    e.chunks.push_back(deflateChunk(std::move(planes), deflate));
+    e.chunks.push_back(enc.deflate(n * 4, deflate));
   }
-  {
-    std::vector<std::uint8_t> smgm(T * C), mask(T * C);
+  for (int which = 0; which < 2; ++which) {  // smgm, dynamic_mask: uint8, shuffle is the identity
+    std::uint8_t* buf = enc.input(T * C);
     for (std::size_t t = 0; t < T; ++t) {
-      std::memcpy(smgm.data() + t * C, seq.frames[t].smgm.ids.data(), C);
-      std::memcpy(mask.data() + t * C, seq.frames[t].dynamic_mask.data(), C);
+      const std::uint8_t* src = which == 0 ? seq.frames[t]->smgm.ids.data() : seq.frames[t]->dynamic_mask.data();
+      std::memcpy(buf + t * C, src, C);
     }
-    e.chunks.push_back(deflateChunk(std::move(smgm), deflate));
-    e.chunks.push_back(deflateChunk(std::move(mask), deflate));
+    e.chunks.push_back(enc.deflate(T * C, deflate));
   }
-  // The small per-frame arrays go through toBatch's conversion without the grids.
-  core::Sequence light;
-  light.scenario = seq.scenario;
-  light.run_seed = seq.run_seed;
-  light.start_step = seq.start_step;
-  light.frames.resize(T);
-  const core::GridSpec one{1, 1, grid.resolution};
+  // The small per-frame arrays: ego_pose [T, 3], agents [T, M, 8] (nearest M, as toBatch),
+  // agents_valid [T, M].
+  const std::size_t M = static_cast<std::size_t>(max_agents);
+  std::vector<double> pose(T * 3);
+  std::vector<float> agents(T * M * kAgentFields, 0.f);
+  std::vector<std::uint8_t> valid(T * M, 0);
   for (std::size_t t = 0; t < T; ++t) {
-    light.frames[t].ego_pose = seq.frames[t].ego_pose;
-    light.frames[t].agents = seq.frames[t].agents;
-    light.frames[t].eogm = core::EvidentialGrid(one);
-    light.frames[t].smgm = core::SemanticGrid(one);
-    light.frames[t].dynamic_mask.assign(1, 0);
+    const core::Frame& f = *seq.frames[t];
+    pose[t * 3] = f.ego_pose.x;
+    pose[t * 3 + 1] = f.ego_pose.y;
+    pose[t * 3 + 2] = f.ego_pose.yaw;
+    const auto kept = nearestAgents(f.agents, max_agents);
+    for (std::size_t m = 0; m < kept.size(); ++m) {
+      const core::AgentRecord& a = *kept[m];
+      float* r = agents.data() + (t * M + m) * kAgentFields;
+      r[0] = static_cast<float>(a.id);
+      r[1] = static_cast<float>(static_cast<int>(a.cls));
+      r[2] = a.x;
+      r[3] = a.y;
+      r[4] = a.yaw;
+      r[5] = a.length;
+      r[6] = a.width;
+      r[7] = a.speed;
+      valid[t * M + m] = 1;
+    }
   }
-  const SampleBatch b = toBatch(light, one, max_agents, sequence_length);
   const auto es = elementSizes();
-  e.chunks.push_back(encodeChunk(b.ego_pose.data(), b.ego_pose.size() * 8, es[kPose], deflate));
-  e.chunks.push_back(encodeChunk(b.agents.data(), b.agents.size() * 4, es[kAgents], deflate));
-  e.chunks.push_back(encodeChunk(b.agents_valid.data(), b.agents_valid.size(), es[kValid], deflate));
+  e.chunks.push_back(enc.encode(pose.data(), pose.size() * 8, es[kPose], deflate));
+  e.chunks.push_back(enc.encode(agents.data(), agents.size() * 4, es[kAgents], deflate));
+  e.chunks.push_back(enc.encode(valid.data(), valid.size(), es[kValid], deflate));
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------
+// WindowEncoder
+
+struct WindowEncoder::Impl {
+  // One frame: its grid segments (eOGM byte planes 0..3 with occ then free, SMGM, mask),
+  // each deflated on its own and ended byte-aligned (sync flush), with the Adler-32 of its
+  // plain bytes; with deflate 0, seg[0] holds the plain floats (occ, free) and seg[1..3]
+  // are empty.
+  struct FrameData {
+    std::array<std::vector<std::uint8_t>, 6> seg;
+    std::array<uLong, 6> adler{};
+    core::Pose2 pose;
+    std::vector<core::AgentRecord> agents;  // the nearest max_agents, in row order
+  };
+  core::GridSpec grid;
+  int max_agents = 64, deflate = 4, length = core::kSequenceLength;
+  std::deque<FrameData> ring;
+  std::size_t added = 0;
+  z_stream zs{};
+  bool zs_open = false;
+  std::unique_ptr<std::uint8_t[]> plane;  // scratch: one byte plane of a frame's eOGM
+  std::vector<std::uint8_t> out;          // scratch: deflate output
+
+  ~Impl() {
+    if (zs_open) deflateEnd(&zs);
+  }
+
+  // Deflate `n` bytes as a segment that can follow any other (fresh dictionary) and ends
+  // on a byte boundary without a final block.
+  std::vector<std::uint8_t> segment(const std::uint8_t* data, std::size_t n) {
+    if (!zs_open) {
+      if (deflateInit2(&zs, deflate, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+        throw core::Error("WindowEncoder : zlib initialisation failed");
+      zs_open = true;
+    } else if (deflateReset(&zs) != Z_OK) {
+      throw core::Error("WindowEncoder : zlib reset failed");
+    }
+    out.resize(deflateBound(&zs, static_cast<uLong>(n)) + 64);
+    zs.next_in = const_cast<std::uint8_t*>(data);
+    zs.avail_in = static_cast<uInt>(n);
+    zs.next_out = out.data();
+    zs.avail_out = static_cast<uInt>(out.size());
+    if (::deflate(&zs, Z_SYNC_FLUSH) != Z_OK || zs.avail_in != 0 || zs.avail_out == 0)
+      throw core::Error("WindowEncoder : zlib compression failed");
+    return std::vector<std::uint8_t>(out.data(), out.data() + zs.total_out);
+  }
+
+  static void zlibHeader(std::vector<std::uint8_t>& b, int level) {
+    // As zlib writes it: CMF 0x78 (deflate, 32 KiB window), FLEVEL from the level, FCHECK.
+    const unsigned flevel = level < 2 ? 0 : level < 6 ? 1 : level == 6 ? 2 : 3;
+    unsigned h = (0x78u << 8) | (flevel << 6);
+    h += 31 - h % 31;
+    b.push_back(static_cast<std::uint8_t>(h >> 8));
+    b.push_back(static_cast<std::uint8_t>(h & 0xff));
+  }
+  static void zlibTrailer(std::vector<std::uint8_t>& b, uLong adler) {
+    b.push_back(0x03);  // an empty final block (fixed Huffman): ends the deflate stream
+    b.push_back(0x00);
+    for (int k = 3; k >= 0; --k) b.push_back(static_cast<std::uint8_t>(adler >> (8 * k)));
+  }
+};
+
+WindowEncoder::WindowEncoder(const core::GridSpec& grid, int max_agents, int deflate, int sequence_length)
+    : impl_(std::make_unique<Impl>()) {
+  grid.validate();
+  if (max_agents < 0 || sequence_length < 1 || deflate < 0 || deflate > 9) {
+    throw core::Error("WindowEncoder : bad max_agents " + std::to_string(max_agents) + ", sequence length " +
+                      std::to_string(sequence_length) + " or deflate level " + std::to_string(deflate));
+  }
+  impl_->grid = grid;
+  impl_->max_agents = max_agents;
+  impl_->deflate = deflate;
+  impl_->length = sequence_length;
+}
+WindowEncoder::~WindowEncoder() = default;
+std::size_t WindowEncoder::frames() const { return impl_->added; }
+
+void WindowEncoder::addFrame(const core::Frame& f) {
+  Impl& I = *impl_;
+  const std::size_t C = I.grid.cellCount();
+  if (f.eogm.occ.size() != C || f.eogm.free.size() != C || f.smgm.ids.size() != C || f.dynamic_mask.size() != C) {
+    throw core::Error("WindowEncoder::addFrame(step " + std::to_string(f.step) + ") : grids do not match " +
+                      I.grid.str());
+  }
+  Impl::FrameData d;
+  if (I.deflate <= 0) {
+    d.seg[0].resize(C * 8);
+    std::memcpy(d.seg[0].data(), f.eogm.occ.data(), C * 4);
+    std::memcpy(d.seg[0].data() + C * 4, f.eogm.free.data(), C * 4);
+    d.seg[4].assign(f.smgm.ids.begin(), f.smgm.ids.end());
+    d.seg[5].assign(f.dynamic_mask.begin(), f.dynamic_mask.end());
+  } else {
+    if (!I.plane) I.plane.reset(new std::uint8_t[2 * C]);
+    std::uint8_t* p = I.plane.get();
+    for (int j = 0; j < 4; ++j) {  // byte plane j of the frame's 2C floats (occ, then free)
+      const int shift = 8 * j;
+      for (int ch = 0; ch < 2; ++ch) {
+        const float* src = ch == 0 ? f.eogm.occ.data() : f.eogm.free.data();
+        std::uint8_t* o = p + static_cast<std::size_t>(ch) * C;
+        for (std::size_t i = 0; i < C; ++i) {
+          std::uint32_t v;
+          std::memcpy(&v, src + i, 4);
+          o[i] = static_cast<std::uint8_t>(v >> shift);
+        }
+      }
+      d.seg[static_cast<std::size_t>(j)] = I.segment(p, 2 * C);
+      d.adler[static_cast<std::size_t>(j)] = adler32(adler32(0, nullptr, 0), p, static_cast<uInt>(2 * C));
+    }
+    d.seg[4] = I.segment(f.smgm.ids.data(), C);
+    d.adler[4] = adler32(adler32(0, nullptr, 0), f.smgm.ids.data(), static_cast<uInt>(C));
+    d.seg[5] = I.segment(f.dynamic_mask.data(), C);
+    d.adler[5] = adler32(adler32(0, nullptr, 0), f.dynamic_mask.data(), static_cast<uInt>(C));
+  }
+  d.pose = f.ego_pose;
+  for (const core::AgentRecord* a : nearestAgents(f.agents, I.max_agents)) d.agents.push_back(*a);
+  I.ring.push_back(std::move(d));
+  if (static_cast<int>(I.ring.size()) > I.length) I.ring.pop_front();
+  ++I.added;
+}
+
+EncodedSequence WindowEncoder::window(const std::string& scenario, std::uint64_t run_seed,
+                                      std::int32_t start_step) const {
+  const Impl& I = *impl_;
+  if (static_cast<int>(I.ring.size()) < I.length) {
+    throw core::Error("WindowEncoder::window(" + scenario + ") : " + std::to_string(I.ring.size()) +
+                      " frames added, a window has " + std::to_string(I.length));
+  }
+  const std::size_t C = I.grid.cellCount(), T = static_cast<std::size_t>(I.length);
+  EncodedSequence e;
+  e.scenario = scenario;
+  e.run_seed = run_seed;
+  e.start_step = start_step;
+  e.deflate = I.deflate;
+  e.chunks.resize(kArrayNames.size());
+  // The grids: segments in chunk order (eOGM: plane by plane, frame by frame).
+  const auto concat = [&](std::vector<std::uint8_t>& b, std::initializer_list<std::size_t> segs,
+                          std::size_t seg_bytes) {
+    std::size_t total = 8;
+    for (std::size_t k : segs)
+      for (const auto& d : I.ring) total += d.seg[k].size();
+    b.reserve(total);
+    if (I.deflate > 0) Impl::zlibHeader(b, I.deflate);
+    uLong adler = adler32(0, nullptr, 0);
+    for (std::size_t k : segs) {
+      for (const auto& d : I.ring) {
+        b.insert(b.end(), d.seg[k].begin(), d.seg[k].end());
+        adler = adler32_combine(adler, d.adler[k], static_cast<z_off_t>(seg_bytes));
+      }
+    }
+    if (I.deflate > 0) Impl::zlibTrailer(b, adler);
+  };
+  if (I.deflate > 0) {
+    concat(e.chunks[kEogm], {0, 1, 2, 3}, 2 * C);
+  } else {
+    concat(e.chunks[kEogm], {0}, 8 * C);
+  }
+  concat(e.chunks[kSmgm], {4}, C);
+  concat(e.chunks[kMask], {5}, C);
+  // The small arrays, per window.
+  const std::size_t M = static_cast<std::size_t>(I.max_agents);
+  std::vector<double> pose(T * 3);
+  std::vector<float> agents(T * M * kAgentFields, 0.f);
+  std::vector<std::uint8_t> valid(T * M, 0);
+  for (std::size_t t = 0; t < T; ++t) {
+    const Impl::FrameData& d = I.ring[t];
+    pose[t * 3] = d.pose.x;
+    pose[t * 3 + 1] = d.pose.y;
+    pose[t * 3 + 2] = d.pose.yaw;
+    for (std::size_t m = 0; m < d.agents.size(); ++m) {
+      const core::AgentRecord& a = d.agents[m];
+      float* r = agents.data() + (t * M + m) * kAgentFields;
+      r[0] = static_cast<float>(a.id);
+      r[1] = static_cast<float>(static_cast<int>(a.cls));
+      r[2] = a.x;
+      r[3] = a.y;
+      r[4] = a.yaw;
+      r[5] = a.length;
+      r[6] = a.width;
+      r[7] = a.speed;
+      valid[t * M + m] = 1;
+    }
+  }
+  ChunkEncoder& enc = chunkEncoder();
+  const auto es = elementSizes();
+  e.chunks[kPose] = enc.encode(pose.data(), pose.size() * 8, es[kPose], I.deflate);
+  e.chunks[kAgents] = enc.encode(agents.data(), agents.size() * 4, es[kAgents], I.deflate);
+  e.chunks[kValid] = enc.encode(valid.data(), valid.size(), es[kValid], I.deflate);
   return e;
 }
 
@@ -676,10 +944,22 @@ struct DatasetWriter::Impl {
     return r;
   }
   void appendMeta(SplitSets& S, const std::string& scenario, std::uint64_t seed, std::int32_t step) {
-    h5::appendStrings(S.scenario, {scenario});
-    h5::appendRows(S.run_seed, &seed, 1);
-    h5::appendRows(S.start_step, &step, 1);
+    S.pending_scenario.push_back(scenario);
+    S.pending_seed.push_back(seed);
+    S.pending_step.push_back(step);
     ++S.rows;
+  }
+  void flushMeta(SplitSets& S) {
+    if (S.pending_seed.empty()) return;
+    h5::appendStrings(S.scenario, S.pending_scenario);
+    h5::appendRows(S.run_seed, S.pending_seed.data(), S.pending_seed.size());
+    h5::appendRows(S.start_step, S.pending_step.data(), S.pending_step.size());
+    S.pending_scenario.clear();
+    S.pending_seed.clear();
+    S.pending_step.clear();
+  }
+  void flushMeta() {
+    for (auto& S : splits) flushMeta(S);
   }
   void writeChunk(H5::DataSet& ds, hsize_t row, std::size_t ndims, std::uint32_t filter_mask, const void* buf,
                   std::size_t bytes) {
@@ -718,7 +998,7 @@ DatasetWriter::DatasetWriter(const fs::path& path, const DatasetAttributes& attr
     h5::quiet();
     try {
       H5::FileAccPropList fapl;
-      fapl.setCore(8 << 20, false);  // grow in 8 MiB steps (a run is a few MiB)
+      fapl.setCore(1 << 20, false);  // grow in 1 MiB steps (the driver zeroes each step)
       I.file = H5::H5File(path.string() + ".in-memory", H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
     } catch (const H5::Exception& e) {
       throw core::Error(path.string() + ": cannot create in-memory HDF5 file (" + h5msg(e) + ")");
@@ -789,6 +1069,7 @@ void DatasetWriter::append(Split split, const SampleBatch& b) {
   }
   SplitSets& S = I.splits[static_cast<int>(split)];
   try {
+    I.flushMeta(S);
     h5::appendRows(S.arrays[kEogm], b.eogm.data(), n);
     h5::appendRows(S.arrays[kSmgm], b.smgm.data(), n);
     h5::appendRows(S.arrays[kMask], b.dynamic_mask.data(), n);
@@ -918,6 +1199,7 @@ void DatasetWriter::flush() {
   Impl& I = *impl_;
   I.requireOpen("flush()");
   try {
+    I.flushMeta();
     I.file.flush(H5F_SCOPE_GLOBAL);
   } catch (const H5::Exception& e) {
     I.fail("flushing", e);
@@ -930,6 +1212,7 @@ void DatasetWriter::close() {
   I.open = false;
   std::vector<std::uint8_t> image;
   try {
+    I.flushMeta();
     I.file.flush(H5F_SCOPE_GLOBAL);
     for (auto& S : I.splits) {
       for (auto& a : S.arrays) a.close();

@@ -109,6 +109,45 @@ struct EncodedSequence {
 };
 EncodedSequence encodeSequence(const core::Sequence& seq, const core::GridSpec& grid, int max_agents, int deflate = 4,
                                int sequence_length = core::kSequenceLength);
+/// A sequence whose frames live elsewhere (e.g. a run's ring of recent frames), so that a
+/// window can be encoded without copying its 20 frames.
+struct SequenceView {
+  std::string scenario;
+  std::uint64_t run_seed = 0;
+  std::int32_t start_step = 0;
+  std::vector<const core::Frame*> frames;
+};
+EncodedSequence encodeSequence(const SequenceView& seq, const core::GridSpec& grid, int max_agents, int deflate = 4,
+                               int sequence_length = core::kSequenceLength);
+
+/// Encodes the windows of one run as its frames arrive, compressing each frame's grids
+/// once however many windows hold it (20 / stride of them): every frame's eOGM byte
+/// planes, SMGM and mask are deflated on their own as byte-aligned segments that do not
+/// refer to earlier data, and a window's chunk is the zlib header, its frames' segments in
+/// the order of HDF5's shuffle filter, an empty final block and the Adler-32 of the whole
+/// chunk: a valid zlib stream that HDF5's deflate filter (and h5py) reads as usual. The
+/// small arrays (ego pose, agents) are encoded per window as in encodeSequence(). With
+/// deflate 0 the chunks are the plain bytes, as the unfiltered datasets expect.
+class WindowEncoder {
+ public:
+  WindowEncoder(const core::GridSpec& grid, int max_agents, int deflate = 4,
+                int sequence_length = core::kSequenceLength);
+  ~WindowEncoder();
+  WindowEncoder(const WindowEncoder&) = delete;
+  WindowEncoder& operator=(const WindowEncoder&) = delete;
+
+  /// Add the run's next frame (the encoder keeps the last sequence_length frames' segments).
+  /// Throws core::Error if its grids do not match the grid.
+  void addFrame(const core::Frame& frame);
+  /// Frames added so far.
+  std::size_t frames() const;
+  /// The window of the last sequence_length frames added; throws if fewer were added.
+  EncodedSequence window(const std::string& scenario, std::uint64_t run_seed, std::int32_t start_step) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 class DatasetReader;
 

@@ -226,6 +226,8 @@ StageTimes& StageTimes::operator+=(const StageTimes& o) {
   grid_ms += o.grid_ms;
   export_ms += o.export_ms;
   encode_ms += o.encode_ms;
+  sim_setup_ms += o.sim_setup_ms;
+  lidar_setup_ms += o.lidar_setup_ms;
   return *this;
 }
 
@@ -234,7 +236,9 @@ nlohmann::json StageTimes::toJson() const {
           {"lidar_ms", lidar_ms},
           {"grid_ms", grid_ms},
           {"export_ms", export_ms},
-          {"encode_ms", encode_ms}};
+          {"encode_ms", encode_ms},
+          {"sim_setup_ms", sim_setup_ms},
+          {"lidar_setup_ms", lidar_setup_ms}};
 }
 
 static StageTimes stageTimesFromJson(const nlohmann::json& j) {
@@ -244,12 +248,32 @@ static StageTimes stageTimesFromJson(const nlohmann::json& j) {
   t.grid_ms = j.value("grid_ms", 0.0);
   t.export_ms = j.value("export_ms", 0.0);
   t.encode_ms = j.value("encode_ms", 0.0);
+  t.sim_setup_ms = j.value("sim_setup_ms", 0.0);
+  t.lidar_setup_ms = j.value("lidar_setup_ms", 0.0);
   return t;
 }
 
 nlohmann::json GenerateResult::toJson() const {
   const double rt = simulate_wall_s > 0 ? frames_simulated / simulate_wall_s / 10.0 : 0.0;
+  // Worker utilisation: busy worker time over jobs x simulate wall.
+  double busy_s = 0;
+  nlohmann::json log = nlohmann::json::array();
+  for (const auto& r : run_log) {
+    busy_s += r.end_s - r.start_s;
+    log.push_back({{"slot", r.slot},
+                   {"scenario", r.scenario},
+                   {"frames", r.frames},
+                   {"attempts", r.attempts},
+                   {"start_s", r.start_s},
+                   {"end_s", r.end_s},
+                   {"stages", r.stages.toJson()}});
+  }
   return {{"out", out.string()},
+          {"content_hash", content_hash},
+          {"hash_s", hash_s},
+          {"jobs", jobs},
+          {"worker_utilisation", simulate_wall_s > 0 && jobs > 0 ? busy_s / (jobs * simulate_wall_s) : 0.0},
+          {"run_log", log},
           {"runs", slots.size()},
           {"runs_simulated", runs_simulated},
           {"runs_resumed", runs_resumed},
@@ -342,6 +366,10 @@ struct WorkerJob {
                                     static_cast<std::size_t>(job.threads));
     std::unique_ptr<FrameSource> src = factory();
     const int L = job.plan->input.sequence_length;
+    std::vector<char> in_window(static_cast<std::size_t>(std::max(run.frames, 0)), 0);  // (stride > L leaves gaps)
+    for (int s0 : run.window_starts) {
+      for (int i = s0; i < std::min(s0 + L, run.frames); ++i) in_window[static_cast<std::size_t>(i)] = 1;
+    }
     for (int attempt = 0; attempt < job.max_attempts; ++attempt) {
       const std::uint64_t seed = job.plan->runSeed(run.slot, attempt);
       const std::string name = runName(*job.plan, run, seed);
@@ -361,27 +389,25 @@ struct WorkerJob {
         tracks_tmp = job.tracks_root / (".tmp-" + name + ".csv");
         req.tracks_csv = tracks_tmp;
       }
-      std::deque<core::Frame> ring;
+      // Each frame's grids are compressed once, however many windows hold it.
+      io::WindowEncoder encoder(job.grid, job.max_agents, job.deflate, L);
       std::vector<std::vector<std::uint8_t>> windows;
       std::size_t next_window = 0;
       int frame_count = 0;
       StageTimes times;
       auto on_frame = [&](core::Frame&& f) {
         if (frame_count >= run.frames) return;  // a source that delivers extra frames
-        ring.push_back(std::move(f));
-        if (static_cast<int>(ring.size()) > L) ring.pop_front();
+        const auto t0 = Clock::now();
+        if (in_window[static_cast<std::size_t>(frame_count)]) encoder.addFrame(f);
         ++frame_count;
         while (next_window < run.window_starts.size() && frame_count == run.window_starts[next_window] + L) {
-          const auto t0 = Clock::now();
-          core::Sequence seq;
-          seq.scenario = job.plan->input.scenarios[static_cast<std::size_t>(run.scenario)].name;
-          seq.run_seed = seed;
-          seq.start_step = run.window_starts[next_window];
-          seq.frames.assign(ring.begin(), ring.end());
-          windows.push_back(io::encodeSequence(seq, job.grid, job.max_agents, job.deflate, L).serialize());
+          windows.push_back(encoder
+                                .window(job.plan->input.scenarios[static_cast<std::size_t>(run.scenario)].name, seed,
+                                        run.window_starts[next_window])
+                                .serialize());
           ++next_window;
-          times.encode_ms += 1e3 * since(t0);
         }
+        times.encode_ms += 1e3 * since(t0);
         const std::uint32_t fc = static_cast<std::uint32_t>(frame_count);
         sendMsg(fd, kMsgProgress, run.slot, &fc, sizeof fc);
       };
@@ -440,6 +466,7 @@ struct Worker {
   fs::path part_tmp;
   bool done = false;
   nlohmann::json done_info;
+  std::chrono::steady_clock::time_point started;
 };
 
 std::string describeStatus(int status) {
@@ -681,6 +708,7 @@ GenerateResult generate(const GenerateOptions& o, const FrameSourceFactory& fact
 
   // Simulate the pending runs: at most `jobs` worker processes, one run each.
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(pending.size())));
+  res.jobs = jobs;
   const int threads_per_worker = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / jobs);
   std::vector<Worker> workers;
   std::size_t next = 0, runs_done = res.runs_resumed, frames_done_runs = frames_resumed;
@@ -759,6 +787,7 @@ GenerateResult generate(const GenerateOptions& o, const FrameSourceFactory& fact
     w.pid = pid;
     w.fd = fds[0];
     w.slot = slot;
+    w.started = Clock::now();
     workers.push_back(std::move(w));
   };
 
@@ -777,7 +806,16 @@ GenerateResult generate(const GenerateOptions& o, const FrameSourceFactory& fact
     if (ec) throw core::Error((partial / partName(w.slot)).string() + ": cannot move into place: " + ec.message());
     w.part_tmp.clear();
     res.write_ms += 1e3 * since(t0);
-    res.stages += stageTimesFromJson(w.done_info.value("stages", nlohmann::json::object()));
+    RunRecord rec;
+    rec.slot = w.slot;
+    rec.scenario = cfgs[static_cast<std::size_t>(run.scenario)].name;
+    rec.frames = run.frames;
+    rec.attempts = w.done_info.value("attempts", 1);
+    rec.start_s = std::chrono::duration<double>(w.started - t_sim).count();
+    rec.end_s = since(t_sim);
+    rec.stages = stageTimesFromJson(w.done_info.value("stages", nlohmann::json::object()));
+    res.stages += rec.stages;
+    res.run_log.push_back(std::move(rec));
     if (w.done_info.value("attempts", 1) > 1) ++res.attempts_replaced;
     ++res.runs_simulated;
     res.frames_simulated += static_cast<std::size_t>(run.frames);
@@ -908,6 +946,11 @@ GenerateResult generate(const GenerateOptions& o, const FrameSourceFactory& fact
   fs::remove_all(partial, ec);
   res.join_s = since(t_join);
   res.wall_s = since(t_start);
+  if (o.content_hash) {
+    const auto t_hash = Clock::now();
+    res.content_hash = io::datasetContentHash(out);
+    res.hash_s = since(t_hash);
+  }
   report("done", true);
   return res;
 }

@@ -83,9 +83,12 @@ RunPlan makePlan(const PlanInput& in);
 // ---------------------------------------------------------------------------------------
 // Frame sources (the per-frame pipeline sim -> lidar -> grid, or a test double)
 
-/// Wall time spent per stage [ms].
+/// Wall time spent per stage [ms]. sim_ms and lidar_ms include the per-run setup, also
+/// given on its own: sim_setup_ms (SUMO start, network, warm-up, ego choice) and
+/// lidar_setup_ms (world mesh, Embree static BVH, grid builder).
 struct StageTimes {
   double sim_ms = 0, lidar_ms = 0, grid_ms = 0, export_ms = 0, encode_ms = 0;
+  double sim_setup_ms = 0, lidar_setup_ms = 0;
   StageTimes& operator+=(const StageTimes& o);
   nlohmann::json toJson() const;
 };
@@ -153,10 +156,23 @@ struct GenerateOptions {
   int deflate = 4;             ///< 0..9
   int max_agents = 64;         ///< M
   int max_attempts = 10;       ///< seeds tried per run before giving up
+  /// Also compute GenerateResult::content_hash (io::datasetContentHash of OUT: reads the
+  /// whole file back once it is complete; `ogmsim generate --stats` asks for it).
+  bool content_hash = false;
   /// Called from the writer (the calling process) at least once a second and after each run.
   std::function<void(const GenerateProgress&)> progress;
   /// Warnings (e.g. "run 3: ego left at frame 57 with seed ..., retrying with seed ...").
   std::function<void(const std::string&)> warn;
+};
+
+/// One run simulated by this invocation, for --stats.
+struct RunRecord {
+  int slot = 0;
+  std::string scenario;
+  int frames = 0;
+  int attempts = 1;
+  double start_s = 0, end_s = 0;  ///< worker started / run finished, since the simulate phase began
+  StageTimes stages;
 };
 
 struct GenerateResult {
@@ -169,9 +185,12 @@ struct GenerateResult {
   std::array<std::size_t, 3> windows{};  ///< per split, in this file
   std::size_t frames_simulated = 0;      ///< distinct recorded frames simulated now
   double wall_s = 0, simulate_wall_s = 0, join_s = 0;
-  StageTimes stages;         ///< summed over workers (CPU-ish time)
-  double write_ms = 0;       ///< writer: part files
-  std::string content_hash;  ///< io::datasetContentHash(out)
+  double hash_s = 0;               ///< computing content_hash (not in wall_s)
+  int jobs = 1;                    ///< worker processes used
+  StageTimes stages;               ///< summed over workers (CPU-ish time)
+  double write_ms = 0;             ///< writer: part files
+  std::string content_hash;        ///< io::datasetContentHash(out); "" unless GenerateOptions::content_hash
+  std::vector<RunRecord> run_log;  ///< the runs simulated now, in the order they finished
   nlohmann::json toJson() const;
 };
 

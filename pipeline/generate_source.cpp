@@ -86,6 +86,7 @@ class SimulatorSource : public FrameSource {
     ro.frames = req.frames;
     ro.seed = req.seed;
     ScenarioRunner runner(sc, ro);
+    times.sim_setup_ms += msSince(t0);
     times.sim_ms += msSince(t0);
 
     t0 = Clock::now();
@@ -93,6 +94,7 @@ class SimulatorSource : public FrameSource {
     lo.threads = req.threads;
     lidar::Lidar lidar(runner.roadGeometry(), sensor, req.seed, lo);
     grid::GridBuilder builder(grid_cfg);
+    times.lidar_setup_ms += msSince(t0);
     times.lidar_ms += msSince(t0);
 
     std::optional<io::KittiWriter> kitti;
@@ -105,6 +107,7 @@ class SimulatorSource : public FrameSource {
     }
 
     core::WorldState prev;
+    core::LabeledCloud cloud;
     bool first = true;
     while (!runner.done()) {
       t0 = Clock::now();
@@ -119,7 +122,7 @@ class SimulatorSource : public FrameSource {
       times.sim_ms += msSince(t0);
 
       t0 = Clock::now();
-      const core::LabeledCloud cloud = lidar.sweep(first ? ws : prev, ws);
+      lidar.sweep(first ? ws : prev, ws, cloud);  // into the same buffers every frame
       times.lidar_ms += msSince(t0);
 
       t0 = Clock::now();

@@ -201,6 +201,86 @@ TEST(Dataset, EncodedAndCopiedChunksEqualPlainAppends) {
   EXPECT_THROW(w.appendEncoded(io::Split::kTrain, io::encodeSequence(seqs[0], kGrid, kM, 4)), core::Error);
 }
 
+TEST(Dataset, WindowEncoderEqualsPlainAppendsAtEveryLevel) {
+  // One run of 34 frames, windows every 7 frames (overlapping): each frame's grids are
+  // compressed once, the windows are assembled from the segments.
+  std::vector<core::Frame> run;
+  for (int k = 0; k < 2; ++k) {
+    for (auto& f : makeSequence(40 + static_cast<std::uint64_t>(k), 20 * k, 3 + 5 * k).frames) run.push_back(f);
+  }
+  run.resize(34);
+  for (int i = 0; i < 34; ++i) {
+    run[static_cast<std::size_t>(i)].step = i;
+    // Smooth regions too (long matches), as real grids have.
+    if (i % 3 == 0)
+      std::fill(run[static_cast<std::size_t>(i)].eogm.occ.begin(),
+                run[static_cast<std::size_t>(i)].eogm.occ.begin() + 100, 0.25f);
+  }
+  const std::vector<int> starts = {0, 7, 14};
+  for (int level : {0, 1, 4, 9}) {
+    const fs::path a = tmp("win-plain-" + std::to_string(level) + ".h5"),
+                   b = tmp("win-enc-" + std::to_string(level) + ".h5");
+    std::vector<core::Sequence> seqs;
+    for (int s0 : starts) {
+      core::Sequence q;
+      q.scenario = "run";
+      q.run_seed = 99;
+      q.start_step = s0;
+      q.frames.assign(run.begin() + s0, run.begin() + s0 + 20);
+      seqs.push_back(q);
+    }
+    {
+      io::DatasetWriter w(a, attrs(), level);
+      for (const auto& q : seqs) w.append(io::Split::kTrain, q);
+      w.close();
+    }
+    {
+      io::DatasetWriter w(b, attrs(), level);
+      io::WindowEncoder enc(kGrid, kM, level);
+      std::size_t next = 0;
+      for (int i = 0; i < 34; ++i) {
+        enc.addFrame(run[static_cast<std::size_t>(i)]);
+        if (next < starts.size() && i + 1 == starts[next] + 20) {
+          const auto bytes = enc.window("run", 99, starts[next]).serialize();
+          w.appendEncoded(io::Split::kTrain, io::EncodedSequence::deserialize(bytes.data(), bytes.size()));
+          ++next;
+        }
+      }
+      EXPECT_EQ(next, starts.size());
+      EXPECT_EQ(enc.frames(), 34u);
+      w.close();
+    }
+    EXPECT_EQ(io::datasetContentHash(a), io::datasetContentHash(b)) << "deflate " << level;
+    io::DatasetReader r(b);
+    for (std::size_t i = 0; i < starts.size(); ++i) expectSame(seqs[i], r.sequence(io::Split::kTrain, i));
+  }
+  // Too few frames for a window, wrong grid: clear errors.
+  io::WindowEncoder enc(kGrid, kM);
+  enc.addFrame(run[0]);
+  EXPECT_THROW(enc.window("run", 1, 0), core::Error);
+  core::Frame bad = run[1];
+  bad.dynamic_mask.pop_back();
+  EXPECT_THROW(enc.addFrame(bad), core::Error);
+}
+
+TEST(Dataset, EncodedWithoutCompressionEqualsPlainAppends) {
+  // deflate 0: the datasets have no filters, so pre-encoded chunks must be the plain bytes.
+  const fs::path a = tmp("raw-plain.h5"), b = tmp("raw-enc.h5");
+  const auto s = makeSequence(12, 4);
+  {
+    io::DatasetWriter w(a, attrs(), 0);
+    w.append(io::Split::kTest, s);
+    w.close();
+  }
+  {
+    io::DatasetWriter w(b, attrs(), 0);
+    w.appendEncoded(io::Split::kTest, io::encodeSequence(s, kGrid, kM, 0));
+    w.close();
+  }
+  EXPECT_EQ(io::datasetContentHash(a), io::datasetContentHash(b));
+  expectSame(s, io::DatasetReader(b).sequence(io::Split::kTest, 0));
+}
+
 TEST(Dataset, ContentHashIgnoresStorageButNotValues) {
   const fs::path a = tmp("h1.h5"), b = tmp("h2.h5"), c = tmp("h3.h5");
   const auto s = makeSequence(11, 0);

@@ -100,6 +100,57 @@ TEST(Generate, SameSeedSameContentsWhateverTheJobs) {
   EXPECT_NE(hashOf(a.out), hashOf(c.out));
 }
 
+TEST(Generate, ContentHashOnRequestAndEqualAtEveryDeflateLevel) {
+  // Windows overlap (stride 6): the worker compresses each frame once and assembles the
+  // windows from segments; deflate 0 stores the plain bytes. Same contents either way.
+  const Fixture s = setup("hash");
+  auto a = options(s, "a.h5"), b = options(s, "b.h5"), c = options(s, "c.h5");
+  a.content_hash = b.content_hash = true;
+  b.deflate = 0;
+  b.jobs = 2;
+  c.deflate = 9;
+  const auto ra = pipeline::generate(a, gentest::syntheticFactory());
+  const auto rb = pipeline::generate(b, gentest::syntheticFactory());
+  const auto rc = pipeline::generate(c, gentest::syntheticFactory());
+  EXPECT_EQ(ra.content_hash.size(), 64u);
+  EXPECT_EQ(ra.content_hash, hashOf(a.out));
+  EXPECT_EQ(rb.content_hash, ra.content_hash);
+  EXPECT_TRUE(rc.content_hash.empty());  // not asked for
+  EXPECT_EQ(hashOf(c.out), ra.content_hash);
+  EXPECT_GE(ra.hash_s, 0.0);
+  // The stats JSON carries it, with the per-run log and the per-run setup times.
+  const nlohmann::json j = ra.toJson();
+  EXPECT_EQ(j.at("content_hash").get<std::string>(), ra.content_hash);
+  EXPECT_EQ(j.at("run_log").size(), ra.plan.runs.size());
+  EXPECT_TRUE(j.at("stages").contains("sim_setup_ms") && j.at("stages").contains("lidar_setup_ms"));
+  const double u = j.at("worker_utilisation").get<double>();
+  EXPECT_GT(u, 0.0);
+  EXPECT_LE(u, 1.0 + 1e-9);
+  int frames = 0;
+  for (const auto& r : j.at("run_log")) {
+    frames += r.at("frames").get<int>();
+    EXPECT_LE(r.at("start_s").get<double>(), r.at("end_s").get<double>());
+  }
+  EXPECT_EQ(static_cast<std::size_t>(frames), ra.plan.frames());
+}
+
+TEST(Generate, StrideLongerThanASequenceLeavesGaps) {
+  // Frames between windows are simulated but in no window (and not compressed).
+  const Fixture s = setup("gaps");
+  auto a = options(s, "a.h5", 6), b = options(s, "b.h5", 6);
+  a.stride = 25;
+  b.stride = 25;
+  b.deflate = 0;
+  a.content_hash = b.content_hash = true;
+  const auto ra = pipeline::generate(a, gentest::syntheticFactory());
+  const auto rb = pipeline::generate(b, gentest::syntheticFactory());
+  EXPECT_EQ(ra.content_hash, rb.content_hash);
+  io::DatasetReader r(a.out);
+  for (io::Split sp : io::kAllSplits) {
+    for (auto st : r.meta(sp).start_step) EXPECT_EQ(st % 25, 0);
+  }
+}
+
 TEST(Generate, ReplacementSeedsWhenTheEgoLeaves) {
   const Fixture s = setup("replace");
   auto o = options(s, "r.h5", 30);

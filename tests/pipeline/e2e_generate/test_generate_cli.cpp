@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "io/dataset.hpp"
@@ -111,6 +112,23 @@ TEST(GenerateCli, ShardsMergedEqualTheFixture) {
   EXPECT_EQ(dup.code, 2) << dup.out;
   EXPECT_EQ(lines(dup.out), 1) << dup.out;
   EXPECT_FALSE(fs::exists(d / "dup.h5"));
+}
+
+TEST(GenerateCli, StatsCarryTheContentHash) {
+  ASSERT_TRUE(fs::exists(kReal));
+  const fs::path d = fresh("stats");
+  const auto r = ogmsim("--quiet generate " + kScenario + kArgs + "--jobs 2 --out " + (d / "s.h5").string() +
+                        " --stats " + (d / "stats.json").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(d / "stats.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const std::string hash = j.at("content_hash").get<std::string>();
+  EXPECT_EQ(hash.size(), 64u);
+  EXPECT_EQ(hash, io::datasetContentHash(d / "s.h5"));
+  EXPECT_EQ(hash, io::datasetContentHash(kReal));  // same arguments, same contents
+  EXPECT_EQ(j.at("frames_simulated").get<int>(), 60);
+  EXPECT_GT(j.at("process_wall_s").get<double>(), j.at("wall_s").get<double>());
+  EXPECT_EQ(j.at("run_log").size(), 3u);
 }
 
 TEST(GenerateCli, KilledThenResumedEqualsTheFixture) {
