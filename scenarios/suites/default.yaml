@@ -7,14 +7,16 @@
 name: default
 description: Bundled scenarios through the whole pipeline; pipeline, predictor, golden and determinism checks
 models:
-  # Until the shipped models of issue 9 exist in assets/models/, CTest and scripts/demo
-  # train a stand-in with scripts/regression-model (predictor/configs/tiny.yaml) and
-  # point OGM_REGRESSION_MODELS at it. That stand-in is barely trained (its MSE is about
-  # that of an untrained model), so the predictor bounds below are absolute sanity
-  # bounds (MSE of p(O) <= 0.24: an all-unknown prediction scores about 0.16, inverted
-  # occupancy far more); ratio-to-persistence and object-persistence bounds come with
-  # the shipped models (docs/REGRESSION.md).
-  ours: ${OGM_REGRESSION_MODELS:-../../assets/models}/ours.h5
+  # Until the cpu.yaml models of the results run (issue 9) ship as assets/models/ours.h5,
+  # the suite's model is the committed interim assets/models/suite/ours.h5: ours at
+  # predictor/configs/suite.yaml size (tiny.yaml's layers), trained for real (1,000 +
+  # 250 sequence passes per module on the results run's training split). Its MSE is
+  # 0.79-1.38 x persistence on the two predictor cases over 5 seeds; an untrained model
+  # of the same configuration scores 3-10 x persistence, which the ratio bounds catch.
+  # Object-persistence bounds wait for the shipped models: this small model loses most
+  # moving objects by 0.5 s (as the paper's PredNet baseline does), so such a bound
+  # would not separate it from an untrained one (docs/REGRESSION.md "The default suite").
+  ours: ${OGM_REGRESSION_MODELS:-../../assets/models/suite}/ours.h5
 defaults:
   frames: 60
   stride: 20      # 60 frames = 3 windows of 20 for the cases with predictor checks
@@ -25,7 +27,7 @@ cases:
     sequences: 3
     model: ours
     checks:
-      - {type: metric, metric: mse, max: 0.24}
+      - {type: metric, metric: mse, max: 0.08, max_ratio: 2.0}
       - {type: agent_count, class: all, min: 1.5, max: 15}
       - {type: agent_count, class: pedestrian, min: 0.2}
       - {type: points, class: pedestrian, min: 0.0005}
@@ -44,7 +46,7 @@ cases:
     sequences: 3
     model: ours
     checks:
-      - {type: metric, metric: mse, max: 0.24}
+      - {type: metric, metric: mse, max: 0.08, max_ratio: 1.6}
       - {type: agent_count, class: all, min: 0.5, max: 15}
       - {type: points, class: road, min: 0.18, max: 0.45}
       - {type: points, class: others, max: 0.0001}

@@ -1,7 +1,8 @@
 # Regression suites in CTest (docs/REGRESSION.md), included from tests/pipeline/CMakeLists.txt:
 #  - test_pipeline's runner tests call the real ogmsim binary;
-#  - fixture `regression_model`: scripts/regression-model trains the default suite's model
-#    once per ctest run (until assets/models/ours.h5 ships, then that is used);
+#  - the suite's model: assets/models/ours.h5 once the results run ships it, else the
+#    committed interim assets/models/suite/ours.h5, else fixture `regression_model`
+#    (scripts/regression-model trains a stand-in once per ctest run);
 #  - every case of scenarios/suites/default.yaml is one test, label `regression`;
 #  - the planted-fault test (label `regression`): each fault on its case must fail it.
 target_compile_definitions(test_pipeline PRIVATE OGMSIM_BIN="$<TARGET_FILE:ogmsim>")
@@ -13,6 +14,9 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${OGM_SUITE})
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/assets/models/ours.h5)
   set(OGM_MODELS_DIR ${PROJECT_SOURCE_DIR}/assets/models)
+elseif(EXISTS ${PROJECT_SOURCE_DIR}/assets/models/suite/ours.h5)
+  # the committed interim suite model (predictor/configs/suite.yaml, docs/REGRESSION.md)
+  set(OGM_MODELS_DIR ${PROJECT_SOURCE_DIR}/assets/models/suite)
 else()
   set(OGM_MODELS_DIR ${OGM_REGRESSION_DIR}/models)
   add_test(NAME regression_model
