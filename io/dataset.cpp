@@ -235,6 +235,17 @@ std::vector<const core::AgentRecord*> nearestAgents(const std::vector<core::Agen
 
 }  // namespace
 
+void packAgent(const core::AgentRecord& a, float* row) {
+  row[0] = static_cast<float>(a.id);
+  row[1] = static_cast<float>(static_cast<int>(a.cls));
+  row[2] = a.x;
+  row[3] = a.y;
+  row[4] = a.yaw;
+  row[5] = a.length;
+  row[6] = a.width;
+  row[7] = a.speed;
+}
+
 std::string_view splitName(Split s) {
   switch (s) {
     case Split::kTrain:
@@ -371,15 +382,7 @@ SampleBatch toBatch(const core::Sequence& seq, const core::GridSpec& grid, int m
     const auto kept = nearestAgents(f.agents, max_agents);
     for (std::size_t m = 0; m < kept.size(); ++m) {
       const core::AgentRecord& a = *kept[m];
-      float* r = b.agents.data() + (t * M + m) * kAgentFields;
-      r[0] = static_cast<float>(a.id);
-      r[1] = static_cast<float>(static_cast<int>(a.cls));
-      r[2] = a.x;
-      r[3] = a.y;
-      r[4] = a.yaw;
-      r[5] = a.length;
-      r[6] = a.width;
-      r[7] = a.speed;
+      packAgent(a, b.agents.data() + (t * M + m) * kAgentFields);
       b.agents_valid[t * M + m] = 1;
     }
   }
@@ -476,15 +479,7 @@ EncodedSequence encodeSequence(const SequenceView& seq, const core::GridSpec& gr
     const auto kept = nearestAgents(f.agents, max_agents);
     for (std::size_t m = 0; m < kept.size(); ++m) {
       const core::AgentRecord& a = *kept[m];
-      float* r = agents.data() + (t * M + m) * kAgentFields;
-      r[0] = static_cast<float>(a.id);
-      r[1] = static_cast<float>(static_cast<int>(a.cls));
-      r[2] = a.x;
-      r[3] = a.y;
-      r[4] = a.yaw;
-      r[5] = a.length;
-      r[6] = a.width;
-      r[7] = a.speed;
+      packAgent(a, agents.data() + (t * M + m) * kAgentFields);
       valid[t * M + m] = 1;
     }
   }
@@ -665,15 +660,7 @@ EncodedSequence WindowEncoder::window(const std::string& scenario, std::uint64_t
     pose[t * 3 + 2] = d.pose.yaw;
     for (std::size_t m = 0; m < d.agents.size(); ++m) {
       const core::AgentRecord& a = d.agents[m];
-      float* r = agents.data() + (t * M + m) * kAgentFields;
-      r[0] = static_cast<float>(a.id);
-      r[1] = static_cast<float>(static_cast<int>(a.cls));
-      r[2] = a.x;
-      r[3] = a.y;
-      r[4] = a.yaw;
-      r[5] = a.length;
-      r[6] = a.width;
-      r[7] = a.speed;
+      packAgent(a, agents.data() + (t * M + m) * kAgentFields);
       valid[t * M + m] = 1;
     }
   }

@@ -34,6 +34,8 @@ Split splitFromName(std::string_view name);
 
 /// Floats per agent row: id, class, x, y, yaw, length, width, speed.
 inline constexpr int kAgentFields = 8;
+/// One agent as its kAgentFields floats, in that order.
+void packAgent(const core::AgentRecord& a, float* row);
 
 /// Root attributes. JSON-valued fields hold JSON text ("" = not recorded, written as "{}").
 struct DatasetAttributes {

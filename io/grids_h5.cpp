@@ -100,15 +100,7 @@ void GridsWriter::append(const core::Frame& fr, const std::vector<float>* confli
   std::vector<std::uint8_t> valid(M, 0);
   for (std::size_t k = 0; k < kept.size(); ++k) {
     const core::AgentRecord& a = *kept[k];
-    float* r = agents.data() + k * kFields;
-    r[0] = static_cast<float>(a.id);
-    r[1] = static_cast<float>(static_cast<int>(a.cls));
-    r[2] = a.x;
-    r[3] = a.y;
-    r[4] = a.yaw;
-    r[5] = a.length;
-    r[6] = a.width;
-    r[7] = a.speed;
+    packAgent(a, agents.data() + k * kFields);
     valid[k] = 1;
   }
   const std::int32_t step = fr.step;
