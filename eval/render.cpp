@@ -91,11 +91,12 @@ struct Gl {
   X(glEnable)                                                                                                         \
   X(glDisable)                                                                                                        \
   X(glGenTextures)                                                                                                    \
-  X(glDeleteTextures) X(glBindTexture) X(glTexParameteri) X(glTexImage2D) X(glPixelStorei) X(glTexEnvi) X(glBegin)    \
-      X(glEnd) X(glVertex3f) X(glTexCoord2f) X(glColor3ub) X(glColor4ub) X(glMatrixMode) X(glLoadIdentity)            \
-          X(glLoadMatrixd) X(glOrtho) X(glPointSize) X(glLineWidth) X(glFinish) X(glDepthFunc) X(glEnableClientState) \
-              X(glDisableClientState) X(glVertexPointer) X(glColorPointer) X(glDrawArrays) X(glGetString)             \
-                  X(glPolygonOffset) X(glDepthMask) X(glHint)
+  X(glDeleteTextures)                                                                                                 \
+  X(glBindTexture) X(glTexParameteri) X(glTexImage2D) X(glPixelStorei) X(glTexEnvi) X(glBegin) X(glEnd) X(glVertex3f) \
+      X(glTexCoord2f) X(glColor3ub) X(glColor4ub) X(glMatrixMode) X(glLoadIdentity) X(glLoadMatrixd) X(glOrtho)       \
+          X(glPointSize) X(glLineWidth) X(glFinish) X(glDepthFunc) X(glEnableClientState) X(glDisableClientState)     \
+              X(glVertexPointer) X(glColorPointer) X(glDrawArrays) X(glGetString) X(glPolygonOffset) X(glDepthMask)   \
+                  X(glHint)
   OGM_GL_FUNCTIONS(OGM_GL_FN)
 #undef OGM_GL_FN
 };
