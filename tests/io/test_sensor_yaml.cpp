@@ -4,23 +4,15 @@
 
 #include "core/error.hpp"
 #include "io/sensor_yaml.hpp"
+#include "tests/support/shell.hpp"
 
 using namespace ogm;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path writeTmp(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / name;
-  std::ofstream(p) << text;
-  return p;
-}
+using ogm_test::writeTmp;
 std::string errorOf(const fs::path& f) {
-  try {
-    io::loadSensorConfig(f);
-  } catch (const core::Error& e) {
-    return e.what();
-  }
-  return "";
+  return ogm_test::messageOf<core::Error>([&] { io::loadSensorConfig(f); });
 }
 }  // namespace
 

@@ -3,16 +3,13 @@
 #include <fstream>
 
 #include "io/yaml.hpp"
+#include "tests/support/shell.hpp"
 
 using namespace ogm;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path writeTmp(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / name;
-  std::ofstream(p) << text;
-  return p;
-}
+using ogm_test::writeTmp;
 }  // namespace
 
 TEST(Yaml, UnknownKeyNamesKeyFileAndLine) {

@@ -45,3 +45,25 @@ inline std::string slurp(const std::filesystem::path& f) {
 }
 
 }  // namespace ogm_test
+
+namespace ogm_test {
+
+/// Write `text` to `name` in the temporary directory; returns the path.
+inline std::filesystem::path writeTmp(const std::string& name, const std::string& text) {
+  const std::filesystem::path p = std::filesystem::temp_directory_path() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+/// The message of the exception of type E that `fn` throws; "" when it throws none.
+template <typename E, typename F>
+std::string messageOf(F&& fn) {
+  try {
+    fn();
+  } catch (const E& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace ogm_test
