@@ -451,6 +451,7 @@ void predictorCheck(CheckResult& r, const core::CheckConfig& k, const json& metr
     return;
   }
   judge(r, k, v, rv);
+  r.message += " (" + fmt(seen) + " moving objects seen)";
 }
 
 fs::path resolveModel(const core::SuiteConfig& s, const core::CaseConfig& c, const CaseRunOptions& o) {

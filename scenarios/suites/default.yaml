@@ -13,9 +13,9 @@ models:
   # 250 sequence passes per module on the results run's training split). Its MSE is
   # 0.79-1.38 x persistence on the two predictor cases over 5 seeds; an untrained model
   # of the same configuration scores 3-10 x persistence, which the ratio bounds catch.
-  # Object-persistence bounds wait for the shipped models: this small model loses most
-  # moving objects by 0.5 s (as the paper's PredNet baseline does), so such a bound
-  # would not separate it from an untrained one (docs/REGRESSION.md "The default suite").
+  # Its object-persistence bounds are one step ahead only (case intersection_objects):
+  # this small model loses most moving objects by 0.5 s (as the paper's PredNet baseline
+  # does); longer horizons come with the shipped models (docs/REGRESSION.md).
   ours: ${OGM_REGRESSION_MODELS:-../../assets/models/suite}/ours.h5
 defaults:
   frames: 60
@@ -107,6 +107,22 @@ cases:
       - {type: ground_removal, quantity: precision, min: 0.88}
       - {type: ground_removal, quantity: recall, min: 0.9}
       - {type: agent_occupancy, class: all, min: 0.3}
+  # Moving objects held by the predictor. 160 frames = 15 overlapping windows (stride 10),
+  # so 12-43 moving cars and 24-76 moving objects are seen per run (counted per window);
+  # fewer windows leave too few objects for a bound (docs/REGRESSION.md "Object
+  # persistence"). Over 10 seeds the interim model holds 0.46-0.86 of the cars and
+  # 0.37-0.76 of all moving objects one step (0.1 s) ahead; an untrained model holds none.
+  # Longer horizons are too noisy at this model size (cars at 0.2 s: 0.08-0.58).
+  - name: intersection_objects
+    scenario: ../intersection.yaml
+    frames: 160
+    stride: 10
+    sequences: 15
+    model: ours
+    checks:
+      - {type: metric, metric: mse, max_ratio: 2.0}
+      - {type: object_persistence, class: car, horizon: 0.1, min: 0.3, min_seen: 5}
+      - {type: object_persistence, class: all, horizon: 0.1, min: 0.25, min_seen: 10}
   - name: determinism
     scenario: ../roundabout.yaml
     frames: 30
