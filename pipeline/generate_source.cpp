@@ -18,7 +18,6 @@
 #include "sim/simulation.hpp"
 
 namespace ogm::pipeline {
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -55,17 +54,10 @@ nlohmann::json yamlToJson(const YAML::Node& n) {
   return s;
 }
 
-/// A scenario's `sensor:` reference: a YAML file (absolute after loading) or a preset name.
-core::SensorConfig resolveSensor(const std::string& ref) {
-  std::error_code ec;
-  if (!ref.empty() && fs::is_regular_file(ref, ec)) return io::loadSensorConfig(ref);
-  return core::sensorPreset(ref.empty() ? "waymo-top" : ref);
-}
-
 class SimulatorSource : public FrameSource {
  public:
   io::DatasetAttributes describe(const core::ScenarioConfig& sc) override {
-    const core::SensorConfig sensor = resolveSensor(sc.sensor);
+    const core::SensorConfig sensor = io::resolveSensorConfig(sc.sensor);
     const core::GridBuilderConfig grid = io::resolveGridBuilderConfig(sc.grid);
     io::DatasetAttributes a;
     a.grid = grid.grid;
@@ -78,7 +70,7 @@ class SimulatorSource : public FrameSource {
   RunOutcome run(const RunRequest& req, const std::function<void(core::Frame&&)>& on_frame,
                  StageTimes& times) override {
     const core::ScenarioConfig& sc = *req.scenario;
-    const core::SensorConfig sensor = resolveSensor(sc.sensor);
+    const core::SensorConfig sensor = io::resolveSensorConfig(sc.sensor);
     const core::GridBuilderConfig grid_cfg = io::resolveGridBuilderConfig(sc.grid);
 
     auto t0 = Clock::now();
