@@ -2,7 +2,8 @@
 // densest bundled scenario, against a bare Embree loop over the same rays and scene in
 // the same program (plain 16-ray packets, no labels, no noise, no output). 2 threads.
 //
-//   build/bin/bench_lidar --benchmark_format=json [--world=synthetic]
+//   build/bin/bench_lidar --benchmark_format=json [--world=synthetic] [--no-simd]
+//   build/bin/bench_lidar --dump=FILE   (every frame's sweep bytes, for A/B checks)
 //
 // The scenario comes from pipeline::ScenarioRunner (scenarios/urban_grid.yaml); if SUMO
 // cannot run it, or with --world=synthetic, a dense hand-built grid is used instead and
@@ -12,6 +13,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -113,6 +115,7 @@ Scene fromScenario(const std::string& file) {
 }
 
 bool g_synthetic = false;
+bool g_simd = true;  // --no-simd: the portable path (LidarOptions::simd = false)
 
 Scene& scene() {
   static Scene s = [] {
@@ -136,6 +139,7 @@ lidar::Lidar& lidarFor(bool motion) {
     c.motion_distortion = motion;
     lidar::LidarOptions o;
     o.threads = kThreads;
+    o.simd = g_simd;
     p = std::make_unique<lidar::Lidar>(scene().road, c, 7, o);
   }
   return *p;
@@ -215,7 +219,7 @@ static void paired(benchmark::State& st, bool motion) {
   auto& l = lidarFor(motion);
   const auto& states = scene().states;
   std::size_t f = 1, points = 0;
-  double full_s = 0, bare_s = 0;
+  double full_s = 0, bare_s = 0, update_ms = 0;
   core::LabeledCloud cloud;
   for (auto _ : st) {
     const auto t0 = clock::now();
@@ -225,6 +229,7 @@ static void paired(benchmark::State& st, bool motion) {
     const auto t2 = clock::now();
     full_s += std::chrono::duration<double>(t1 - t0).count();
     bare_s += std::chrono::duration<double>(t2 - t1).count();
+    update_ms += l.lastStats().update_ms;
     points = cloud.size();
     f = f + 1 < states.size() ? f + 1 : 1;
   }
@@ -232,6 +237,7 @@ static void paired(benchmark::State& st, bool motion) {
   const double n = static_cast<double>(st.iterations());
   st.counters["sweep_ms"] = 1e3 * full_s / n;
   st.counters["bare_ms"] = 1e3 * bare_s / n;
+  st.counters["update_ms"] = update_ms / n;  // agent update, part of sweep_ms
   st.counters["ratio"] = full_s / bare_s;
 }
 static void BM_PairedSweepOverBare(benchmark::State& st) { paired(st, false); }
@@ -239,20 +245,58 @@ BENCHMARK(BM_PairedSweepOverBare)->Unit(benchmark::kMillisecond)->UseRealTime()-
 static void BM_PairedSweepOverBareMotionDistortion(benchmark::State& st) { paired(st, true); }
 BENCHMARK(BM_PairedSweepOverBareMotionDistortion)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
+/// --dump=FILE: the raw bytes of every frame's sweep (motion distortion off, on, and
+/// with noise, drop-out and grazing drop-out on) for byte-for-byte A/B checks of changes.
+int dump(const std::string& file) {
+  std::FILE* f = std::fopen(file.c_str(), "wb");
+  if (!f) {
+    std::cerr << "bench_lidar: cannot write " << file << "\n";
+    return 2;
+  }
+  for (int variant = 0; variant < 3; ++variant) {
+    core::SensorConfig c = core::sensorPreset("waymo-top");
+    c.motion_distortion = variant == 1;
+    c.range_noise = c.dropout = c.grazing_dropout = variant == 2;
+    lidar::LidarOptions o;
+    o.threads = kThreads;
+    o.simd = g_simd;
+    lidar::Lidar l(scene().road, c, 7, o);
+    const auto& states = scene().states;
+    core::LabeledCloud cloud;
+    for (std::size_t k = 1; k < states.size(); ++k) {
+      l.sweep(states[k - 1], states[k], cloud);
+      auto put = [&](const auto& v) { std::fwrite(v.data(), sizeof(v[0]), v.size(), f); };
+      const std::uint64_t n = cloud.size();
+      std::fwrite(&n, sizeof(n), 1, f);
+      put(cloud.x), put(cloud.y), put(cloud.z), put(cloud.intensity), put(cloud.range), put(cloud.time_offset);
+      put(cloud.label), put(cloud.ring), put(cloud.column), put(cloud.instance);
+    }
+  }
+  std::fclose(f);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   std::vector<char*> args;
+  std::string dump_file;
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--world=synthetic") == 0) {
       g_synthetic = true;
+    } else if (std::strcmp(argv[i], "--no-simd") == 0) {
+      g_simd = false;
+    } else if (std::strncmp(argv[i], "--dump=", 7) == 0) {
+      dump_file = argv[i] + 7;
     } else {
       args.push_back(argv[i]);
     }
   }
+  if (!dump_file.empty()) return dump(dump_file);
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
   benchmark::AddCustomContext("world", scene().world);
   benchmark::AddCustomContext("threads", std::to_string(kThreads));
+  benchmark::AddCustomContext("simd", g_simd ? "AVX-512 kernels where the CPU has them" : "portable path");
   benchmark::AddCustomContext("sensor", "waymo-top (64 x 2650 rays)");
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -5,6 +5,11 @@
 // distortion is on: Embree motion blur), and only the top-level BVH over the static
 // instance and the agent instances is rebuilt, at low quality. Sweeps trace 16-ray packets (4 columns x 4 rings)
 // ordered by azimuth column, TBB-parallel over blocks of columns.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ < 13
+// GCC 12 warns about the _mm512_undefined_* inside its own AVX-512 intrinsics (GCC bug
+// 105593); the state must be set before the first include of <immintrin.h> (via TBB).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include "lidar/lidar.hpp"
 
 #include <embree3/rtcore.h>
@@ -14,11 +19,24 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>  // _mm_pause; the AVX-512 kernels below
+#endif
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define OGM_LIDAR_AVX512 1
+// The AVX-512 kernels of the sweep (chosen at run time where the CPU has them); the
+// library is built with -ffp-contract=off, so they compute bit for bit what the portable
+// path computes.
+#define OGM_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl,avx512dq")))
+#endif
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <mutex>
 #include <optional>
+#include <thread>
 
 #include "core/error.hpp"
 #include "core/pose.hpp"
@@ -390,33 +408,69 @@ struct ColumnState {
   float dt;    // time offset [s]
 };
 
-/// A staged hit (t < 0: none).
-struct Staged {
-  float t;
-  float cosi;
-  std::uint32_t instance;
-  std::uint16_t label;
+/// One block's rays after tracing, in column-then-ring order (column j of the block at
+/// j * stride16, stride16 = beams rounded up to 16): per ray the range, intensity, label
+/// and instance, and per column and 16 rings a bit mask of the rays that gave a return.
+/// The cloud is written straight from here (emit), the points computed on the way.
+struct Stage {
+  int block = -1;
+  std::size_t count = 0;  // returns in the block
+  std::vector<float> range, intensity;
+  std::vector<std::uint32_t> label32, instance;
+  std::vector<std::uint16_t> keep16;
+  void resize(std::size_t rays, std::size_t masks) {
+    range.resize(rays);
+    intensity.resize(rays);
+    label32.resize(rays);
+    instance.resize(rays);
+    keep16.assign(masks, 0);
+  }
 };
 
-/// Per-thread staging buffer.
-std::vector<Staged>& staging() {
-  thread_local std::vector<Staged> v;
+/// Per-thread stages (kept across sweeps; a thread holds as many as it has blocks traced
+/// ahead of the first whose place in the cloud is not yet known: mostly one or two).
+std::deque<Stage>& stages() {
+  thread_local std::deque<Stage> v;
   return v;
 }
 
-/// One block's returns in column-then-ring order, already in their final form (ego-frame
-/// point, intensity, labels): writing the cloud is then one contiguous copy per field.
-struct BlockOut {
-  std::vector<float> x, y, z, intensity, range, time_offset;
-  std::vector<std::uint16_t> label, ring, column;
-  std::vector<std::uint32_t> instance;
-  std::size_t n = 0;
-  void reserve(std::size_t cap) {
-    for (auto* v : {&x, &y, &z, &intensity, &range, &time_offset}) v->resize(cap);
-    for (auto* v : {&label, &ring, &column}) v->resize(cap);
-    instance.resize(cap);
+/// The order of the blocks in the cloud: each block's offset is the sum of the returns
+/// of the blocks before it; `frontier` = number of blocks whose offset is known.
+struct BlockOrder {
+  std::atomic<int> ticket{0};
+  std::atomic<int> frontier{0};
+  std::mutex m;
+  std::vector<std::size_t> count, off;
+  std::vector<char> done;
+  void reset(int nb) {
+    ticket.store(0);
+    frontier.store(0);
+    count.assign(static_cast<std::size_t>(nb), 0);
+    off.assign(static_cast<std::size_t>(nb) + 1, 0);
+    done.assign(static_cast<std::size_t>(nb), 0);
+  }
+  /// Block `b` has `n` returns; advances the frontier as far as the counts allow.
+  void publish(int b, std::size_t n) {
+    std::lock_guard<std::mutex> lock(m);
+    count[static_cast<std::size_t>(b)] = n;
+    done[static_cast<std::size_t>(b)] = 1;
+    int f = frontier.load(std::memory_order_relaxed);
+    const int nb = static_cast<int>(done.size());
+    while (f < nb && done[static_cast<std::size_t>(f)]) {
+      off[static_cast<std::size_t>(f) + 1] = off[static_cast<std::size_t>(f)] + count[static_cast<std::size_t>(f)];
+      ++f;
+    }
+    frontier.store(f, std::memory_order_release);
   }
 };
+
+#ifdef OGM_LIDAR_AVX512
+bool cpuHasAvx512() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq");
+}
+#endif
 
 Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
@@ -428,17 +482,35 @@ struct Lidar::Impl {
   std::uint64_t seed;
   SweepStats stats;
   std::vector<ColumnState> columns;
-  std::vector<BlockOut> blocks;
+  int nblocks = 0;
+  std::vector<std::uint32_t> inst_instance;  // per top-scene instance id
+  BlockOrder order;
   std::vector<float> refl;
+  bool avx512 = false;                        // AVX-512 kernels (CPU has them, options allow)
+  int stride16 = 0;                           // staged rays per column: beams rounded up to 16
+  std::vector<float> ce16, se16;              // cos / sin elevation per ring, padded to stride16
+  std::vector<std::uint32_t> static_label32;  // static world's labels per triangle (at least one entry)
+  std::vector<std::uint32_t> inst_label32;    // label per top-scene instance id (0: static world, unused)
   float cos_grazing = 0.0f;
   double grazing_rad = 0.0;
 
   Impl(const core::RoadGeometry& road, const core::SensorConfig& cfg, std::uint64_t s, const LidarOptions& opt)
       : sensor(cfg), world(road, s, opt.world, opt.threads), seed(s) {
     columns.resize(static_cast<std::size_t>(sensor.columns()));
-    const int nblocks = (sensor.columns() + kBlockCols - 1) / kBlockCols;
-    blocks.resize(static_cast<std::size_t>(nblocks));
-    for (auto& b : blocks) b.reserve(static_cast<std::size_t>(kBlockCols) * sensor.beams());
+    nblocks = (sensor.columns() + kBlockCols - 1) / kBlockCols;
+    stride16 = (sensor.beams() + 15) / 16 * 16;
+    ce16.assign(static_cast<std::size_t>(stride16), 0.0f);
+    se16.assign(static_cast<std::size_t>(stride16), 0.0f);
+    std::copy(sensor.cosElevation().begin(), sensor.cosElevation().end(), ce16.begin());
+    std::copy(sensor.sinElevation().begin(), sensor.sinElevation().end(), se16.begin());
+    const auto& sl = W().static_mesh.label;
+    static_label32.assign(sl.begin(), sl.end());
+    if (static_label32.empty()) static_label32.push_back(0);
+#ifdef OGM_LIDAR_AVX512
+    // The kernels cover the default configuration; noise and drop-out take the portable path.
+    avx512 = opt.simd && cpuHasAvx512() && !(cfg.range_noise && cfg.range_noise_stddev_m > 0.0) &&
+             !(cfg.dropout && cfg.dropout_rate > 0.0) && !cfg.grazing_dropout;
+#endif
     for (int c = 0; c < core::kNumFineClasses; ++c) refl.push_back(reflectivity(static_cast<FineClass>(c)));
     grazing_rad = cfg.grazing_angle_deg * core::kPi / 180.0;
     cos_grazing = static_cast<float>(std::cos(grazing_rad));
@@ -530,41 +602,46 @@ struct Lidar::Impl {
     }
   }
 
-  /// Trace one block of columns [c0, c1) into `out`.
-  void traceBlock(int c0, int c1, std::uint64_t frame_key, BlockOut& out) {
+  /// Trace one block of columns [c0, c1) into `S` (see Stage): the portable path, and the
+  /// only one for range noise and drop-out.
+  void traceBlock(int c0, int c1, std::uint64_t frame_key, Stage& S) {
     const auto& cfg = sensor.config();
     const int beams = sensor.beams();
-    const auto& ce = sensor.cosElevation();
-    const auto& se = sensor.sinElevation();
-    const auto& ca = sensor.cosAzimuth();
-    const auto& sa = sensor.sinAzimuth();
     const float min_r = static_cast<float>(cfg.min_range_m), max_r = static_cast<float>(cfg.max_range_m);
     const bool noise = cfg.range_noise && cfg.range_noise_stddev_m > 0.0, drop = cfg.dropout && cfg.dropout_rate > 0.0,
                graze = cfg.grazing_dropout, inten = cfg.intensity_model;
+    const bool options = noise || drop || graze;
     const float sigma = static_cast<float>(cfg.range_noise_stddev_m);
     const double rate = cfg.dropout_rate;
-    const auto* slabel = W().static_mesh.label.data();
-    const auto* alabel = W().agent_label.data();
-    const auto* ainst = W().agent_instance.data();
+    const auto* slabel = static_label32.data();
+    const auto* ilabel = inst_label32.data();
+    const auto* iinst = inst_instance.data();
+    const float* rf = refl.data();
     RTCScene scene = W().top.get();
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[16];
-    // Hits of one group of kPacketCols columns, staged so that the output is ordered by
-    // column, then ring, whatever the packet shape.
-    auto& st = staging();
-    st.resize(static_cast<std::size_t>(kPacketCols) * beams);
-    std::size_t n = 0;
+    alignas(64) float tv[16], cosv[16], iv[16];
+    alignas(64) int keep[16];
+    alignas(64) std::uint32_t lab[16];
+    alignas(64) std::uint32_t ins[16];
+    const std::size_t st = static_cast<std::size_t>(stride16), chunks = st / 16;
+    S.resize(static_cast<std::size_t>(kBlockCols) * st, static_cast<std::size_t>(kBlockCols) * chunks);
+    std::size_t count = 0;
     for (int cb = c0; cb < c1; cb += kPacketCols) {
       const int gcols = std::min(kPacketCols, c1 - cb);
       for (int rb = 0; rb < beams; rb += kPacketRings) {
         fillPacket(cb, c1, rb, max_r, rh, valid);
         rtcIntersect16(valid, scene, &ctx, &rh);
-        // cos(incidence) of all 16 lanes at once (branch-free, so it vectorises; lanes
-        // without a hit are ignored below).
-        alignas(64) float cosv[16];
+        // Branch-free over the 16 lanes (vectorised): which lanes give a return, their
+        // range, and cos(incidence); lanes without one are computed and then ignored.
+        for (int k = 0; k < 16; ++k) {
+          const float t = rh.ray.tfar[k];
+          tv[k] = t;
+          keep[k] = (valid[k] != 0) & (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) & !(t < min_r);
+        }
         if (inten || graze) {
           for (int k = 0; k < 16; ++k) {
             const float nx = rh.hit.Ng_x[k], ny = rh.hit.Ng_y[k], nz = rh.hit.Ng_z[k];
@@ -573,36 +650,26 @@ struct Lidar::Impl {
             const float c = dot / std::sqrt(std::max(nn2, 1e-30f));
             cosv[k] = nn2 > 0.0f ? c : 1.0f;
           }
+        } else {
+          for (int k = 0; k < 16; ++k) cosv[k] = 1.0f;
         }
+        // Labels through flat tables: the static world's per-triangle labels, or the
+        // instance's label and id (lanes without a return read entry 0).
         for (int k = 0; k < 16; ++k) {
-          if (!valid[k]) continue;
-          const int gc = k / kPacketRings, r = rb + k % kPacketRings;
-          Staged& h = st[static_cast<std::size_t>(gc * beams + r)];
-          h.t = -1.0f;
-          if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
-          h.t = rh.ray.tfar[k];
-          if (rh.hit.instID[0][k] == kStaticInst) {
-            h.label = slabel[rh.hit.primID[k]];
-            h.instance = 0;
-          } else {
-            h.label = alabel[rh.hit.instID[0][k] - 1];
-            h.instance = ainst[rh.hit.instID[0][k] - 1];
-          }
-          h.cosi = (inten || graze) ? cosv[k] : 1.0f;
+          const unsigned inst = keep[k] ? rh.hit.instID[0][k] : 0u;
+          const unsigned prim = keep[k] && inst == kStaticInst ? rh.hit.primID[k] : 0u;
+          const std::uint32_t l = inst == kStaticInst ? slabel[prim] : ilabel[inst];
+          lab[k] = l;
+          ins[k] = iinst[inst];
+          iv[k] = inten ? std::min(1.0f, rf[l] * cosv[k]) : 0.0f;
         }
-      }
-      for (int gc = 0; gc < gcols; ++gc) {
-        const int c = cb + gc;
-        // Loop invariants of a column: its firing state and azimuth.
-        const ColumnState& s = columns[static_cast<std::size_t>(c)];
-        const float cac = ca[static_cast<std::size_t>(c)], sac = sa[static_cast<std::size_t>(c)];
-        const Staged* hc = st.data() + static_cast<std::size_t>(gc) * beams;
-        for (int r = 0; r < beams; ++r) {
-          const Staged& h = hc[r];
-          float t = h.t;
-          if (t < min_r) continue;  // no hit (t < 0) or closer than the minimum range
-          const float cosi = h.cosi;
-          if (noise || drop || graze) {
+        if (options) {
+          for (int k = 0; k < 16; ++k) {
+            if (!keep[k]) continue;
+            const int c = cb + k / kPacketRings, r = rb + k % kPacketRings;
+            const float cosi = cosv[k];
+            float t = tv[k];
+            keep[k] = 0;
             // Counter-based noise: a pure function of (seed, frame, ray).
             const std::uint64_t key =
                 hashKeys(frame_key, static_cast<std::uint64_t>(c) * 4096u + static_cast<std::uint64_t>(r));
@@ -618,73 +685,337 @@ struct Lidar::Impl {
               t += sigma * static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * core::kPi * u2));
               if (t < min_r || t > max_r) continue;
             }
+            tv[k] = t;
+            keep[k] = 1;
           }
-          // Sensor-frame return, then the column's affine map into the ego frame at t.
-          const float tc = t * ce[static_cast<std::size_t>(r)];
-          const float vx = tc * cac, vy = tc * sac, vz = t * se[static_cast<std::size_t>(r)];
-          out.x[n] = s.A[0] * vx + s.A[1] * vy + s.A[2] * vz + s.b[0];
-          out.y[n] = s.A[3] * vx + s.A[4] * vy + s.A[5] * vz + s.b[1];
-          out.z[n] = s.A[6] * vx + s.A[7] * vy + s.A[8] * vz + s.b[2];
-          out.intensity[n] = inten ? std::min(1.0f, refl[h.label] * cosi) : 0.0f;
-          out.range[n] = t;
-          out.time_offset[n] = s.dt;
-          out.label[n] = h.label;
-          out.ring[n] = static_cast<std::uint16_t>(r);
-          out.column[n] = static_cast<std::uint16_t>(c);
-          out.instance[n] = h.instance;
-          ++n;
+        }
+        // Lanes 4 gc .. 4 gc + 3 are rings rb .. rb + 3 of column cb + gc (the point
+        // itself is computed when the block is written, see emit).
+        for (int gc = 0; gc < gcols; ++gc) {
+          const std::size_t o = static_cast<std::size_t>(cb - c0 + gc) * st + static_cast<std::size_t>(rb);
+          std::uint16_t& K =
+              S.keep16[static_cast<std::size_t>(cb - c0 + gc) * chunks + static_cast<std::size_t>(rb) / 16];
+          for (int i = 0; i < kPacketRings; ++i) {
+            const int k = gc * kPacketRings + i;
+            S.range[o + static_cast<std::size_t>(i)] = tv[k];
+            S.intensity[o + static_cast<std::size_t>(i)] = iv[k];
+            S.label32[o + static_cast<std::size_t>(i)] = lab[k];
+            S.instance[o + static_cast<std::size_t>(i)] = ins[k];
+            K = static_cast<std::uint16_t>(K | (static_cast<unsigned>(keep[k] != 0) << ((rb + i) & 15)));
+            count += static_cast<std::size_t>(keep[k] != 0);
+          }
         }
       }
     }
-    out.n = n;
+    S.count = count;
   }
 
-  /// Copy one block's returns into the cloud at `o`.
-  static void writeBlock(const BlockOut& B, std::size_t o, core::LabeledCloud& cloud) {
-    auto put = [&](const auto& from, auto& to) { std::copy_n(from.data(), B.n, to.data() + o); };
-    put(B.x, cloud.x);
-    put(B.y, cloud.y);
-    put(B.z, cloud.z);
-    put(B.intensity, cloud.intensity);
-    put(B.range, cloud.range);
-    put(B.time_offset, cloud.time_offset);
-    put(B.label, cloud.label);
-    put(B.ring, cloud.ring);
-    put(B.column, cloud.column);
-    put(B.instance, cloud.instance);
+  /// Write block `S` (columns [c0, c1)) into the cloud from index `o`: its returns in
+  /// column-then-ring order, each ego-frame point from the sensor-frame return through
+  /// the column's affine map into the ego frame at the frame time.
+  void emit(const Stage& S, int c0, int c1, std::size_t o, core::LabeledCloud& cloud) const {
+    const std::size_t st = static_cast<std::size_t>(stride16), chunks = st / 16;
+    const int beams = sensor.beams();
+    const auto& ca = sensor.cosAzimuth();
+    const auto& sa = sensor.sinAzimuth();
+    std::size_t n = o;
+    for (int c = c0; c < c1; ++c) {
+      const ColumnState& s = columns[static_cast<std::size_t>(c)];
+      const float cac = ca[static_cast<std::size_t>(c)], sac = sa[static_cast<std::size_t>(c)];
+      const std::size_t j = static_cast<std::size_t>(c - c0);
+      for (int r = 0; r < beams; ++r) {
+        if (!((S.keep16[j * chunks + static_cast<std::size_t>(r) / 16] >> (r & 15)) & 1u)) continue;
+        const std::size_t i = j * st + static_cast<std::size_t>(r);
+        const float t = S.range[i];
+        const float tc = t * ce16[static_cast<std::size_t>(r)];
+        const float vx = tc * cac, vy = tc * sac, vz = t * se16[static_cast<std::size_t>(r)];
+        cloud.x[n] = s.A[0] * vx + s.A[1] * vy + s.A[2] * vz + s.b[0];
+        cloud.y[n] = s.A[3] * vx + s.A[4] * vy + s.A[5] * vz + s.b[1];
+        cloud.z[n] = s.A[6] * vx + s.A[7] * vy + s.A[8] * vz + s.b[2];
+        cloud.intensity[n] = S.intensity[i];
+        cloud.range[n] = t;
+        cloud.time_offset[n] = s.dt;
+        cloud.label[n] = static_cast<std::uint16_t>(S.label32[i]);
+        cloud.ring[n] = static_cast<std::uint16_t>(r);
+        cloud.column[n] = static_cast<std::uint16_t>(c);
+        cloud.instance[n] = S.instance[i];
+        ++n;
+      }
+    }
+  }
+
+#ifdef OGM_LIDAR_AVX512
+  /// traceBlock for the default options (no noise, no drop-out), one packet per AVX-512
+  /// register: stages per ray the range, intensity, label and instance, and per column a
+  /// bit mask of the returns (see emit512).
+  OGM_AVX512 void traceBlock512(int c0, int c1, Stage& S) {
+    const auto& cfg = sensor.config();
+    const int beams = sensor.beams();
+    const float max_r = static_cast<float>(cfg.max_range_m);
+    const bool inten = cfg.intensity_model;
+    const std::size_t st = static_cast<std::size_t>(stride16), chunks = st / 16;
+    S.resize(static_cast<std::size_t>(kBlockCols) * st, static_cast<std::size_t>(kBlockCols) * chunks);
+    const int* slabel = reinterpret_cast<const int*>(static_label32.data());
+    const int* ilabel = reinterpret_cast<const int*>(inst_label32.data());
+    const int* iinst = reinterpret_cast<const int*>(inst_instance.data());
+    RTCScene scene = W().top.get();
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[16];
+    const __m512 vmin = _mm512_set1_ps(static_cast<float>(cfg.min_range_m));
+    const __m512 one = _mm512_set1_ps(1.0f), tiny = _mm512_set1_ps(1e-30f), zero = _mm512_setzero_ps();
+    const __m512i invalid = _mm512_set1_epi32(static_cast<int>(RTC_INVALID_GEOMETRY_ID));
+    const __m512i izero = _mm512_setzero_si512();
+    const __m512 absmask = _mm512_castsi512_ps(_mm512_set1_epi32(0x7FFFFFFF));
+    static_assert(core::kNumFineClasses <= 32, "reflectivity table of two AVX-512 registers");
+    alignas(64) float rtab[32] = {};
+    std::copy(refl.begin(), refl.end(), rtab);
+    const __m512 refl_lo = _mm512_load_ps(rtab), refl_hi = _mm512_load_ps(rtab + 16);
+    std::size_t count = 0;
+    for (int cb = c0; cb < c1; cb += kPacketCols) {
+      const std::size_t col0 = static_cast<std::size_t>(cb - c0);
+      float* T = S.range.data() + col0 * st;
+      float* I = S.intensity.data() + col0 * st;
+      std::uint32_t* L = S.label32.data() + col0 * st;
+      std::uint32_t* N = S.instance.data() + col0 * st;
+      std::uint16_t* K = S.keep16.data() + col0 * chunks;
+      for (int rb = 0; rb < beams; rb += kPacketRings) {
+        fillPacket(cb, c1, rb, max_r, rh, valid);
+        rtcIntersect16(valid, scene, &ctx, &rh);
+        const __m512 t = _mm512_load_ps(rh.ray.tfar);
+        const __mmask16 keep = _mm512_cmpneq_epi32_mask(_mm512_load_si512(valid), izero) &
+                               _mm512_cmpneq_epi32_mask(_mm512_load_si512(rh.hit.geomID), invalid) &
+                               _mm512_cmp_ps_mask(t, vmin, _CMP_NLT_UQ);
+        // Labels: the static world's per-triangle label, or the instance's label and id.
+        const __m512i inst = _mm512_maskz_mov_epi32(keep, _mm512_load_si512(rh.hit.instID[0]));
+        const __mmask16 stat = _mm512_cmpeq_epi32_mask(inst, izero);
+        const __m512i prim = _mm512_maskz_mov_epi32(keep & stat, _mm512_load_si512(rh.hit.primID));
+        __m512i lab = _mm512_mask_i32gather_epi32(izero, 0xFFFF, prim, slabel, 4), ins = izero;
+        if (stat != 0xFFFF) {  // some lane hit an agent
+          lab = _mm512_mask_blend_epi32(stat, _mm512_mask_i32gather_epi32(izero, 0xFFFF, inst, ilabel, 4), lab);
+          ins = _mm512_mask_i32gather_epi32(izero, 0xFFFF, inst, iinst, 4);
+        }
+        __m512 iv = zero;
+        if (inten) {
+          const __m512 nx = _mm512_load_ps(rh.hit.Ng_x), ny = _mm512_load_ps(rh.hit.Ng_y),
+                       nz = _mm512_load_ps(rh.hit.Ng_z);
+          const __m512 nn2 =
+              _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(nx, nx), _mm512_mul_ps(ny, ny)), _mm512_mul_ps(nz, nz));
+          const __m512 dot =
+              _mm512_and_ps(absmask, _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(nx, _mm512_load_ps(rh.ray.dir_x)),
+                                                                 _mm512_mul_ps(ny, _mm512_load_ps(rh.ray.dir_y))),
+                                                   _mm512_mul_ps(nz, _mm512_load_ps(rh.ray.dir_z))));
+          // std::max(nn2, tiny) = nn2 < tiny ? tiny : nn2
+          const __m512 den = _mm512_sqrt_ps(_mm512_mask_blend_ps(_mm512_cmp_ps_mask(nn2, tiny, _CMP_LT_OQ), nn2, tiny));
+          const __m512 cosi =
+              _mm512_mask_blend_ps(_mm512_cmp_ps_mask(nn2, zero, _CMP_GT_OQ), one, _mm512_div_ps(dot, den));
+          // std::min(1.0f, r * cosi) = (r * cosi < 1) ? r * cosi : 1
+          // reflectivity[label]: a two-register table look-up (at most 32 classes)
+          const __m512 ri = _mm512_mul_ps(_mm512_permutex2var_ps(refl_lo, lab, refl_hi), cosi);
+          iv = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(ri, one, _CMP_LT_OQ), one, ri);
+        }
+        count += static_cast<std::size_t>(__builtin_popcount(keep));
+        // Lanes 4 gc .. 4 gc + 3 are rings rb .. rb + 3 of column cb + gc.
+        const std::size_t r = static_cast<std::size_t>(rb);
+        const unsigned bit = static_cast<unsigned>(rb & 15);
+        const std::size_t chunk = r / 16;
+        _mm_storeu_ps(T + r, _mm512_extractf32x4_ps(t, 0));
+        _mm_storeu_ps(T + st + r, _mm512_extractf32x4_ps(t, 1));
+        _mm_storeu_ps(T + 2 * st + r, _mm512_extractf32x4_ps(t, 2));
+        _mm_storeu_ps(T + 3 * st + r, _mm512_extractf32x4_ps(t, 3));
+        _mm_storeu_ps(I + r, _mm512_extractf32x4_ps(iv, 0));
+        _mm_storeu_ps(I + st + r, _mm512_extractf32x4_ps(iv, 1));
+        _mm_storeu_ps(I + 2 * st + r, _mm512_extractf32x4_ps(iv, 2));
+        _mm_storeu_ps(I + 3 * st + r, _mm512_extractf32x4_ps(iv, 3));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(L + r), _mm512_extracti32x4_epi32(lab, 0));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(L + st + r), _mm512_extracti32x4_epi32(lab, 1));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(L + 2 * st + r), _mm512_extracti32x4_epi32(lab, 2));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(L + 3 * st + r), _mm512_extracti32x4_epi32(lab, 3));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(N + r), _mm512_extracti32x4_epi32(ins, 0));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(N + st + r), _mm512_extracti32x4_epi32(ins, 1));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(N + 2 * st + r), _mm512_extracti32x4_epi32(ins, 2));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(N + 3 * st + r), _mm512_extracti32x4_epi32(ins, 3));
+        const unsigned m = keep;
+        K[chunk] = static_cast<std::uint16_t>(K[chunk] | ((m & 0xFu) << bit));
+        K[chunks + chunk] = static_cast<std::uint16_t>(K[chunks + chunk] | (((m >> 4) & 0xFu) << bit));
+        K[2 * chunks + chunk] = static_cast<std::uint16_t>(K[2 * chunks + chunk] | (((m >> 8) & 0xFu) << bit));
+        K[3 * chunks + chunk] = static_cast<std::uint16_t>(K[3 * chunks + chunk] | (((m >> 12) & 0xFu) << bit));
+      }
+    }
+    S.count = count;
+  }
+
+  /// emit for traceBlock512's stages: per column and 16 rings, the ego-frame points from
+  /// the staged ranges (the same arithmetic as traceBlock), then every field's returns
+  /// compressed into the cloud with masked stores (nothing written past a return).
+  OGM_AVX512 void emit512(const Stage& S, int c0, int c1, std::size_t o, core::LabeledCloud& cloud) const {
+    const std::size_t st = static_cast<std::size_t>(stride16), chunks = st / 16;
+    const auto& ca = sensor.cosAzimuth();
+    const auto& sa = sensor.sinAzimuth();
+    const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    // The cloud's arrays in locals: the masked stores could alias the vectors' members.
+    float* X = cloud.x.data() + o;
+    float* Y = cloud.y.data() + o;
+    float* Z = cloud.z.data() + o;
+    float* I = cloud.intensity.data() + o;
+    float* R = cloud.range.data() + o;
+    float* T = cloud.time_offset.data() + o;
+    std::uint16_t* L = cloud.label.data() + o;
+    std::uint16_t* G = cloud.ring.data() + o;
+    std::uint16_t* C = cloud.column.data() + o;
+    std::uint32_t* N = cloud.instance.data() + o;
+    const float* sr = S.range.data();
+    const float* si = S.intensity.data();
+    const std::uint32_t* sl = S.label32.data();
+    const std::uint32_t* sn = S.instance.data();
+    const std::uint16_t* sk = S.keep16.data();
+    std::size_t n = 0;
+    for (int c = c0; c < c1; ++c) {
+      const ColumnState& s = columns[static_cast<std::size_t>(c)];
+      const std::size_t j = static_cast<std::size_t>(c - c0);
+      const __m512 cac = _mm512_set1_ps(ca[static_cast<std::size_t>(c)]),
+                   sac = _mm512_set1_ps(sa[static_cast<std::size_t>(c)]);
+      const __m512 a0 = _mm512_set1_ps(s.A[0]), a1 = _mm512_set1_ps(s.A[1]), a2 = _mm512_set1_ps(s.A[2]);
+      const __m512 a3 = _mm512_set1_ps(s.A[3]), a4 = _mm512_set1_ps(s.A[4]), a5 = _mm512_set1_ps(s.A[5]);
+      const __m512 a6 = _mm512_set1_ps(s.A[6]), a7 = _mm512_set1_ps(s.A[7]), a8 = _mm512_set1_ps(s.A[8]);
+      const __m512 b0 = _mm512_set1_ps(s.b[0]), b1 = _mm512_set1_ps(s.b[1]), b2 = _mm512_set1_ps(s.b[2]);
+      const __m512 dt = _mm512_set1_ps(s.dt);
+      const __m256i col = _mm256_set1_epi16(static_cast<short>(c));
+      for (std::size_t q = 0; q < chunks; ++q) {
+        const __mmask16 m = sk[j * chunks + q];
+        if (m == 0) continue;
+        const std::size_t i = j * st + 16 * q;
+        const __m512 t = _mm512_loadu_ps(sr + i);
+        const __m512 tc = _mm512_mul_ps(t, _mm512_loadu_ps(ce16.data() + 16 * q));
+        const __m512 vx = _mm512_mul_ps(tc, cac), vy = _mm512_mul_ps(tc, sac),
+                     vz = _mm512_mul_ps(t, _mm512_loadu_ps(se16.data() + 16 * q));
+        const __m512 x = _mm512_add_ps(
+            _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a0, vx), _mm512_mul_ps(a1, vy)), _mm512_mul_ps(a2, vz)), b0);
+        const __m512 y = _mm512_add_ps(
+            _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a3, vx), _mm512_mul_ps(a4, vy)), _mm512_mul_ps(a5, vz)), b1);
+        const __m512 z = _mm512_add_ps(
+            _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a6, vx), _mm512_mul_ps(a7, vy)), _mm512_mul_ps(a8, vz)), b2);
+        const unsigned k = static_cast<unsigned>(__builtin_popcount(m));
+        const __mmask16 w = static_cast<__mmask16>((1u << k) - 1u);
+        _mm512_mask_storeu_ps(X + n, w, _mm512_maskz_compress_ps(m, x));
+        _mm512_mask_storeu_ps(Y + n, w, _mm512_maskz_compress_ps(m, y));
+        _mm512_mask_storeu_ps(Z + n, w, _mm512_maskz_compress_ps(m, z));
+        _mm512_mask_storeu_ps(I + n, w, _mm512_maskz_compress_ps(m, _mm512_loadu_ps(si + i)));
+        _mm512_mask_storeu_ps(R + n, w, _mm512_maskz_compress_ps(m, t));
+        _mm512_mask_storeu_ps(T + n, w, dt);
+        const __m512i lab = _mm512_loadu_si512(sl + i);
+        _mm256_mask_storeu_epi16(L + n, w, _mm512_maskz_cvtepi32_epi16(0xFFFF, _mm512_maskz_compress_epi32(m, lab)));
+        const __m512i ring = _mm512_add_epi32(iota, _mm512_set1_epi32(static_cast<int>(16 * q)));
+        _mm256_mask_storeu_epi16(G + n, w, _mm512_maskz_cvtepi32_epi16(0xFFFF, _mm512_maskz_compress_epi32(m, ring)));
+        _mm256_mask_storeu_epi16(C + n, w, col);
+        _mm512_mask_storeu_epi32(N + n, w, _mm512_maskz_compress_epi32(m, _mm512_loadu_si512(sn + i)));
+        n += k;
+      }
+    }
+  }
+#endif
+
+  /// One worker of a sweep: takes blocks in ticket order, traces each into a stage, and
+  /// writes a staged block into the cloud as soon as the blocks before it are counted (so
+  /// its offset is known). It waits only at the end, for the blocks of the other workers
+  /// that come before its own.
+  void work(int nb, std::uint64_t frame_key, core::LabeledCloud& cloud) {
+    const int ncols = sensor.columns();
+    auto& pool = stages();
+    std::vector<Stage*> spare, pending;  // pending: oldest first
+    for (auto& st : pool) spare.push_back(&st);
+    std::size_t head = 0;
+    auto flush = [&] {
+      while (head < pending.size() && order.frontier.load(std::memory_order_acquire) > pending[head]->block) {
+        Stage& S = *pending[head++];
+        const int c0 = S.block * kBlockCols, c1 = std::min(ncols, (S.block + 1) * kBlockCols);
+        const std::size_t o = order.off[static_cast<std::size_t>(S.block)];
+#ifdef OGM_LIDAR_AVX512
+        if (avx512) {
+          emit512(S, c0, c1, o, cloud);
+        } else {
+          emit(S, c0, c1, o, cloud);
+        }
+#else
+        emit(S, c0, c1, o, cloud);
+#endif
+        spare.push_back(&S);
+      }
+    };
+    for (;;) {
+      flush();
+      const int b = order.ticket.fetch_add(1);
+      if (b >= nb) break;
+      if (spare.empty()) spare.push_back(&pool.emplace_back());
+      Stage& S = *spare.back();
+      spare.pop_back();
+      S.block = b;
+      const int c0 = b * kBlockCols, c1 = std::min(ncols, (b + 1) * kBlockCols);
+#ifdef OGM_LIDAR_AVX512
+      if (avx512) {
+        traceBlock512(c0, c1, S);
+      } else {
+        traceBlock(c0, c1, frame_key, S);
+      }
+#else
+      traceBlock(c0, c1, frame_key, S);
+#endif
+      pending.push_back(&S);
+      order.publish(b, S.count);
+    }
+    // The wait at the end is short (the other workers' last blocks): spin, then yield.
+    for (int spins = 0; head < pending.size(); ++spins) {
+      flush();
+      if (head == pending.size()) break;
+#if defined(__x86_64__) || defined(__i386__)
+      if (spins < 4096) {
+        _mm_pause();
+        continue;
+      }
+#endif
+      std::this_thread::yield();
+    }
   }
 
   void sweep(const core::WorldState& prev, const core::WorldState& cur, core::LabeledCloud& cloud) {
     const double t0 = nowMs();
     prepare(prev, cur);
+    // Flat label / instance tables by top-scene instance id (entry 0: the static world).
+    inst_label32.assign(1, 0);
+    inst_instance.assign(1, 0);
+    inst_label32.insert(inst_label32.end(), W().agent_label.begin(), W().agent_label.end());
+    inst_instance.insert(inst_instance.end(), W().agent_instance.begin(), W().agent_instance.end());
     const double t1 = nowMs();
     const std::uint64_t frame_key =
         hashKeys(seed, static_cast<std::uint64_t>(static_cast<std::int64_t>(cur.step)), 0x11DA5);
-    const int ncols = sensor.columns();
-    const int nb = static_cast<int>(blocks.size());
+    const int nb = nblocks;
     cloud.timestamp = cur.time;
+    // Room for every ray; shrunk to the returns at the end (reused buffers keep their
+    // contents: only growth is zero-filled).
+    const std::size_t rays = static_cast<std::size_t>(sensor.rays());
+    for (auto* v : {&cloud.x, &cloud.y, &cloud.z, &cloud.intensity, &cloud.range, &cloud.time_offset}) v->resize(rays);
+    cloud.label.resize(rays);
+    cloud.ring.resize(rays);
+    cloud.column.resize(rays);
+    cloud.instance.resize(rays);
+    order.reset(nb);
     W().run([&] {
-      tbb::parallel_for(tbb::blocked_range<int>(0, nb, 1), [&](const tbb::blocked_range<int>& rg) {
-        for (int b = rg.begin(); b < rg.end(); ++b) {
-          traceBlock(b * kBlockCols, std::min(ncols, (b + 1) * kBlockCols), frame_key,
-                     blocks[static_cast<std::size_t>(b)]);
-        }
-      });
-      std::vector<std::size_t> off(blocks.size() + 1, 0);
-      for (std::size_t b = 0; b < blocks.size(); ++b) off[b + 1] = off[b] + blocks[b].n;
-      const std::size_t total = off.back();
-      // Reused buffers keep their contents: only growth is zero-filled.
-      for (auto* v : {&cloud.x, &cloud.y, &cloud.z, &cloud.intensity, &cloud.range, &cloud.time_offset})
-        v->resize(total);
-      cloud.label.resize(total);
-      cloud.ring.resize(total);
-      cloud.column.resize(total);
-      cloud.instance.resize(total);
-      tbb::parallel_for(tbb::blocked_range<int>(0, nb, 2), [&](const tbb::blocked_range<int>& rg) {
-        for (int b = rg.begin(); b < rg.end(); ++b)
-          writeBlock(blocks[static_cast<std::size_t>(b)], off[static_cast<std::size_t>(b)], cloud);
-      });
+      const int workers = std::max(1, tbb::this_task_arena::max_concurrency());
+      tbb::parallel_for(
+          tbb::blocked_range<int>(0, workers, 1),
+          [&](const tbb::blocked_range<int>& rg) {
+            for (int w = rg.begin(); w < rg.end(); ++w) work(nb, frame_key, cloud);
+          },
+          tbb::simple_partitioner());
     });
+    const std::size_t total = order.off[static_cast<std::size_t>(nb)];
+    for (auto* v : {&cloud.x, &cloud.y, &cloud.z, &cloud.intensity, &cloud.range, &cloud.time_offset}) v->resize(total);
+    cloud.label.resize(total);
+    cloud.ring.resize(total);
+    cloud.column.resize(total);
+    cloud.instance.resize(total);
     const double t2 = nowMs();
     stats.update_ms = t1 - t0;
     stats.trace_ms = t2 - t1;
@@ -697,10 +1028,10 @@ struct Lidar::Impl {
     // Same packets and rays as traceBlock (origins, directions, times from the last
     // prepare()), no labels, no noise, no output: the floor a sweep is measured against.
     const int beams = sensor.beams(), ncols = sensor.columns();
-    const int nb = static_cast<int>(blocks.size());
+    const int nb = nblocks;
     const float max_r = static_cast<float>(sensor.config().max_range_m);
     RTCScene scene = W().top.get();
-    std::vector<std::size_t> hits(blocks.size(), 0);
+    std::vector<std::size_t> hits(static_cast<std::size_t>(nb), 0);
     W().run([&] {
       tbb::parallel_for(tbb::blocked_range<int>(0, nb, 1), [&](const tbb::blocked_range<int>& rg) {
         RTCIntersectContext ctx;

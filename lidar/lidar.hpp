@@ -18,6 +18,9 @@ namespace ogm::lidar {
 struct LidarOptions {
   int threads = 0;         ///< TBB threads for tracing and BVH builds (0 = all cores)
   WorldMeshOptions world;  ///< static world options
+  /// Use the AVX-512 kernels where the CPU has them (default options only: no range
+  /// noise or drop-out); false: the portable path. Both give the same cloud, byte for byte.
+  bool simd = true;
 };
 
 /// Cost of the last sweep.

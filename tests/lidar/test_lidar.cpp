@@ -300,3 +300,36 @@ TEST(Lidar, BareLoopTracesTheSameRays) {
   EXPECT_GE(l.traceBare(), cloud.size());
   EXPECT_LE(l.traceBare(), cloud.size() + 100u);
 }
+
+// The AVX-512 kernels (taken where the CPU has them) and the portable path give the same
+// cloud byte for byte: presets with 32 and 64 beams, a beam count that is no multiple of
+// the packet height or of 16, a column count that leaves a partial last block, intensity
+// and motion distortion on and off. Without AVX-512 both sides run the portable path.
+TEST(Lidar, SimdKernelsGiveThePortableCloudByteForByte) {
+  auto prev = lidar::test::egoOnly(-1.0, 0, 0, 4, 0.4);
+  auto cur = lidar::test::egoOnly(0, 0, 0, 5, 0.5);
+  for (int k = 0; k < 6; ++k) {
+    prev.agents.push_back(lidar::test::car("a" + std::to_string(k), 3 + k, 8.0 + 4 * k, k % 2 ? 1.6 : -1.6, 0.0));
+    cur.agents.push_back(lidar::test::car("a" + std::to_string(k), 3 + k, 9.0 + 4 * k, k % 2 ? 1.6 : -1.6, 0.0));
+  }
+  core::SensorConfig odd = clean();
+  odd.beams = 11;
+  odd.columns = 1001;
+  for (const auto& base : {clean(), clean(core::sensorPreset("vlp-32c")), clean(core::sensorPreset("os1-64")), odd}) {
+    for (int variant = 0; variant < 3; ++variant) {
+      core::SensorConfig c = base;
+      c.motion_distortion = variant == 1;
+      c.intensity_model = variant != 2;
+      lidar::LidarOptions simd, portable;
+      simd.threads = portable.threads = 2;
+      portable.simd = false;
+      lidar::Lidar a(lidar::test::straightStreet(), c, 5, simd), b(lidar::test::straightStreet(), c, 5, portable);
+      const auto ca = a.sweep(prev, cur), cb = b.sweep(prev, cur);
+      EXPECT_GT(ca.size(), 1000u) << base.preset << " " << variant;
+      EXPECT_TRUE(identical(ca, cb)) << base.preset << " beams " << c.beams << " variant " << variant;
+      core::LabeledCloud reused = cb;  // a reused cloud (larger or smaller before) ends up the same
+      a.sweep(cur, cur, reused);
+      EXPECT_TRUE(identical(a.sweep(cur), reused)) << base.preset << " " << variant;
+    }
+  }
+}
