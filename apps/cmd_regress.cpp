@@ -18,6 +18,7 @@ struct RegressArgs {
   bool update_golden = false, worker = false, digest_only = false;
   int jobs = 1, threads = 1;
   std::uint64_t seed_offset = 0;
+  std::filesystem::path sim_cache;
 };
 
 std::map<std::string, std::filesystem::path> parseModels(const std::vector<std::string>& specs) {
@@ -50,6 +51,10 @@ const bool registered = registerCommand(
                       "Plant a fault in every case (repeatable): semantic_zeroed, grid_mirrored, mount_height[=M], "
                       "pedestrians_as_others, untrained_model, temporal_fusion_off (docs/REGRESSION.md)");
        sub.add_option("--model", a->models, "Override a suite model: NAME=CHECKPOINT (repeatable)");
+       sub.add_option("--sim-cache", a->sim_cache,
+                      "Folder of cached healthy simulations: runs whose faults act after the grid builder "
+                      "(semantic_zeroed, grid_mirrored, untrained_model) reuse a case's grids; keyed by this "
+                      "binary, the scenario and its files, seed, frames, sensor and grid settings");
        sub.add_flag("--worker", a->worker, "Internal: run one --case in this process")->group("");
        sub.add_flag("--digest-only", a->digest_only, "Internal: with --worker, only simulate and write digest.json")
            ->group("");
@@ -70,6 +75,7 @@ const bool registered = registerCommand(
            o.faults = faults;
            o.models = models;
            o.digest_only = a->digest_only;
+           o.sim_cache = a->sim_cache;
            o.log = [](const std::string& s) { spdlog::info("{}", s); };
            pipeline::runCase(suite, a->cases.front(), o);
            return 0;
@@ -85,6 +91,7 @@ const bool registered = registerCommand(
          o.seed_offset = seed_offset;
          o.faults = faults;
          o.models = models;
+         o.sim_cache = a->sim_cache;
          o.log = [](const std::string& s) { spdlog::info("{}", s); };
          const auto r = pipeline::runRegress(o);
          std::cout << pipeline::summaryText(r) << "\n";

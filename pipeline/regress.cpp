@@ -207,6 +207,10 @@ RegressResult runRegress(const RegressOptions& o) {
       a.push_back("--model");
       a.push_back(name + "=" + path.string());
     }
+    if (!o.sim_cache.empty()) {
+      a.push_back("--sim-cache");
+      a.push_back(fs::absolute(o.sim_cache).string());
+    }
     if (o.log) o.log("case " + c.name + ": started");
     running.push_back({i, detail::spawn(a, dir / "log.txt"), Clock::now()});
   };

@@ -69,6 +69,9 @@ struct RegressOptions {
   std::vector<core::FaultConfig> faults;     ///< planted in every selected case (power test)
   std::map<std::string, std::filesystem::path> models;  ///< overrides of the suite's `models:`
   std::filesystem::path binary;                         ///< the ogmsim binary to re-execute ("" = /proc/self/exe)
+  /// Folder of cached healthy simulations ("" = none): runs whose faults act after the
+  /// grid builder reuse them (docs/REGRESSION.md "Faults").
+  std::filesystem::path sim_cache;
   /// Progress lines for the app (case started / finished, golden changes).
   std::function<void(const std::string&)> log;
 };
@@ -102,7 +105,8 @@ struct CaseRunOptions {
   std::optional<std::uint64_t> seed_offset;
   std::vector<core::FaultConfig> faults;  ///< added to the case's own
   std::map<std::string, std::filesystem::path> models;
-  std::filesystem::path binary;  ///< for the determinism re-run
+  std::filesystem::path binary;     ///< for the determinism re-run
+  std::filesystem::path sim_cache;  ///< see RegressOptions::sim_cache
   /// Internal: only simulate and write the grids' digest to `out`/digest.json.
   bool digest_only = false;
   std::function<void(const std::string&)> log;

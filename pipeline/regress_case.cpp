@@ -23,6 +23,7 @@
 #include "io/atomic.hpp"
 #include "io/dataset.hpp"
 #include "io/grid_builder_yaml.hpp"
+#include "io/grids_h5.hpp"
 #include "io/hash.hpp"
 #include "io/scenario_yaml.hpp"
 #include "io/sensor_yaml.hpp"
@@ -64,12 +65,6 @@ void writeJson(const fs::path& file, const json& j) {
     if (!o) throw core::Error("regress: cannot write " + file.string());
   }
   ap.commit();
-}
-
-core::SensorConfig resolveSensor(const std::string& ref) {
-  std::error_code ec;
-  if (!ref.empty() && fs::is_regular_file(ref, ec)) return io::loadSensorConfig(ref);
-  return core::sensorPreset(ref.empty() ? "waymo-top" : ref);
 }
 
 // --------------------------------------------------------------------------------------
@@ -126,6 +121,31 @@ struct SimStats {
   grid::GroundMetrics ground;
   double ground_z_sum = 0, ground_z_count = 0;  ///< z of the points classified ground, inside the grid
   double sim_s = 0, lidar_s = 0, grid_s = 0;
+  std::string sim_cache = "off";  ///< off | hit (grids read from --sim-cache) | written
+
+  /// What is measured on the clouds (not on the frames): stored beside cached grids.
+  json cloudJson() const {
+    return {{"points", points},
+            {"points_total", points_total},
+            {"ground_tp", ground.tp},
+            {"ground_fp", ground.fp},
+            {"ground_fn", ground.fn},
+            {"ground_tn", ground.tn},
+            {"ground_ignored", ground.ignored},
+            {"ground_z_sum", ground_z_sum},
+            {"ground_z_count", ground_z_count}};
+  }
+  void cloudFromJson(const json& j) {
+    points = j.at("points").get<std::array<double, core::kNumSmgmClasses>>();
+    points_total = j.at("points_total").get<double>();
+    ground.tp = j.at("ground_tp").get<std::uint64_t>();
+    ground.fp = j.at("ground_fp").get<std::uint64_t>();
+    ground.fn = j.at("ground_fn").get<std::uint64_t>();
+    ground.tn = j.at("ground_tn").get<std::uint64_t>();
+    ground.ignored = j.at("ground_ignored").get<std::uint64_t>();
+    ground_z_sum = j.at("ground_z_sum").get<double>();
+    ground_z_count = j.at("ground_z_count").get<double>();
+  }
 
   json toJson() const {
     json j;
@@ -157,6 +177,7 @@ struct SimStats {
                            {"fn", ground.fn},
                            {"tn", ground.tn}};
     j["stage_seconds"] = {{"sim", sim_s}, {"lidar", lidar_s}, {"grid", grid_s}};
+    j["sim_cache"] = sim_cache;
     return j;
   }
 };
@@ -244,68 +265,175 @@ std::string framesDigest(const std::vector<core::Frame>& frames) {
   return h.hex();
 }
 
-/// SUMO -> LiDAR -> grid builder for the case's frames, faults applied between stages.
-SimOutput simulate(const core::CaseConfig& c, const CaseRunOptions& o, const FaultSet& faults) {
+// --------------------------------------------------------------------------------------
+// Simulation cache (`--sim-cache DIR`): the grids of a case's healthy simulation, reused
+// by runs whose planted faults act after the grid builder (semantic_zeroed,
+// grid_mirrored, untrained_model). Faults on the clouds or in the builder re-simulate.
+
+bool reusesSimulation(const FaultSet& f) {
+  return f.mount_height_offset == 0.0 && !f.pedestrians_as_others && !f.temporal_fusion_off;
+}
+
+void hashNamedFiles(const json& j, std::vector<fs::path>& files) {
+  std::error_code ec;
+  if (j.is_string()) {
+    const fs::path p = j.get<std::string>();
+    if (p.is_absolute() && fs::is_regular_file(p, ec)) files.push_back(p);
+  } else if (j.is_structured()) {
+    for (const auto& v : j) hashNamedFiles(v, files);
+  }
+}
+
+/// Everything the healthy simulation output depends on: this binary (the code), the
+/// resolved scenario and the bytes of every file it names (a .sumocfg's folder whole),
+/// the seed, the frame count, the sensor and the grid-builder settings.
+std::string simCacheKey(const core::ScenarioConfig& sc, std::uint64_t seed, int frames,
+                        const core::SensorConfig& sensor, const core::GridBuilderConfig& grid) {
+  io::Sha256 h;
+  h.updateField("ogmsim regress sim-cache v1");
+  h.updateField(io::sha256File(detail::selfExe()));
+  const json sj = io::scenarioToJson(sc);
+  h.updateField(sj.dump());
+  std::vector<fs::path> files;
+  hashNamedFiles(sj, files);
+  std::error_code ec;
+  if (!sc.sumocfg.empty())
+    for (const auto& e : fs::directory_iterator(sc.sumocfg.parent_path(), ec))
+      if (e.is_regular_file(ec)) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  for (const auto& f : files) {
+    h.updateField(f.string());
+    h.updateField(io::sha256File(f));
+  }
+  h.updateValue(seed);
+  h.updateValue(frames);
+  h.updateField(YAML::Dump(io::sensorConfigToYaml(sensor)));
+  h.updateField(io::gridBuilderToJson(grid).dump());
+  return h.hex();
+}
+
+/// Reads a cache entry into `out` (frames, cloud statistics); false when it is missing
+/// or unusable (then the case simulates and rewrites it).
+bool readSimCache(const fs::path& file, const std::string& key, int frames, SimOutput& out) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return false;
+  try {
+    io::GridsFile g = io::readGrids(file);
+    const json meta = json::parse(g.attributes.provenance);
+    if (meta.at("sim_cache_key").get<std::string>() != key || static_cast<int>(g.frames.size()) != frames) return false;
+    out.stats.cloudFromJson(meta.at("cloud_stats"));
+    out.frames = std::move(g.frames);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+void writeSimCache(const fs::path& file, const std::string& key, const SimOutput& sim, const core::GridSpec& spec) {
+  io::GridsAttributes a;
+  a.grid = spec;
+  a.max_agents = 0;
+  for (const auto& f : sim.frames) a.max_agents = std::max(a.max_agents, static_cast<int>(f.agents.size()));
+  json meta = provenance();
+  meta["sim_cache_key"] = key;
+  meta["cloud_stats"] = sim.stats.cloudJson();
+  a.provenance = meta.dump();
+  a.source = sim.scenario.source.string();
+  fs::create_directories(file.parent_path());
+  io::AtomicPath ap(file);
+  {
+    io::GridsWriter w(ap.tmp(), a);
+    for (const auto& f : sim.frames) w.append(f);
+    w.close();
+  }
+  ap.commit();
+}
+
+/// SUMO -> LiDAR -> grid builder for the case's frames, faults applied between stages;
+/// with `cache` (a folder), the healthy grids are read from it or written to it when the
+/// faults allow (see above).
+SimOutput simulate(const core::CaseConfig& c, const CaseRunOptions& o, const FaultSet& faults,
+                   const fs::path& cache = {}) {
   SimOutput out;
   out.scenario = io::loadScenario(c.scenario);
   out.seed = (c.seed ? *c.seed : out.scenario.seed) + o.seed_offset.value_or(0);
-  const core::SensorConfig sensor = resolveSensor(out.scenario.sensor);
+  const core::SensorConfig sensor = io::resolveSensorConfig(out.scenario.sensor);
   const core::GridBuilderConfig grid_cfg = faultyGridConfig(io::resolveGridBuilderConfig(out.scenario.grid), faults);
 
-  auto t0 = Clock::now();
-  RunnerOptions ro;
-  ro.frames = c.frames;
-  ro.seed = out.seed;
-  ScenarioRunner runner(out.scenario, ro);
-  out.stats.sim_s += secondsSince(t0);
-  t0 = Clock::now();
-  lidar::LidarOptions lo;
-  lo.threads = std::max(1, o.threads);
-  lidar::Lidar lidar(runner.roadGeometry(), sensor, out.seed, lo);
-  grid::GridBuilder builder(grid_cfg);
-  out.stats.lidar_s += secondsSince(t0);
+  std::string key;
+  fs::path cache_file;
+  if (!cache.empty() && reusesSimulation(faults)) {
+    key = simCacheKey(out.scenario, out.seed, c.frames, sensor, grid_cfg);
+    cache_file = cache / (key + ".h5");
+    if (readSimCache(cache_file, key, c.frames, out)) out.stats.sim_cache = "hit";
+  }
 
-  core::WorldState prev;
-  bool first = true;
-  while (!runner.done()) {
-    t0 = Clock::now();
-    try {
-      runner.next();
-    } catch (const core::Error& e) {
-      throw core::Error("simulation stopped at frame " + std::to_string(runner.frame()) + " of " +
-                        std::to_string(c.frames) + " (seed " + std::to_string(out.seed) + "): " + e.what());
-    }
-    const core::WorldState& ws = runner.state();
+  if (out.stats.sim_cache != "hit") {
+    auto t0 = Clock::now();
+    RunnerOptions ro;
+    ro.frames = c.frames;
+    ro.seed = out.seed;
+    ScenarioRunner runner(out.scenario, ro);
     out.stats.sim_s += secondsSince(t0);
     t0 = Clock::now();
-    core::LabeledCloud cloud = lidar.sweep(first ? ws : prev, ws);
-    applyCloudFaults(cloud, faults);
+    lidar::LidarOptions lo;
+    lo.threads = std::max(1, o.threads);
+    lidar::Lidar lidar(runner.roadGeometry(), sensor, out.seed, lo);
+    grid::GridBuilder builder(grid_cfg);
     out.stats.lidar_s += secondsSince(t0);
-    t0 = Clock::now();
-    core::Frame frame = grid::buildFrame(builder, cloud, ws);
-    const auto gm = grid::groundMetrics(cloud, builder.groundMask(), &builder.spec());
-    out.stats.ground += gm;
-    {
-      // Where the pipeline believes the ground is: about 0 in the ego frame, whatever the
-      // mount (a wrong mount height in the calibration shifts it).
-      const auto& gmask = builder.groundMask();
-      const double hx = 0.5 * builder.spec().extentX(), hy = 0.5 * builder.spec().extentY();
-      for (std::size_t i = 0; i < gmask.size() && i < cloud.size(); ++i)
-        if (gmask[i] && std::fabs(cloud.x[i]) < hx && std::fabs(cloud.y[i]) < hy) {
-          out.stats.ground_z_sum += cloud.z[i];
-          out.stats.ground_z_count += 1;
-        }
+
+    core::WorldState prev;
+    bool first = true;
+    while (!runner.done()) {
+      t0 = Clock::now();
+      try {
+        runner.next();
+      } catch (const core::Error& e) {
+        throw core::Error("simulation stopped at frame " + std::to_string(runner.frame()) + " of " +
+                          std::to_string(c.frames) + " (seed " + std::to_string(out.seed) + "): " + e.what());
+      }
+      const core::WorldState& ws = runner.state();
+      out.stats.sim_s += secondsSince(t0);
+      t0 = Clock::now();
+      core::LabeledCloud cloud = lidar.sweep(first ? ws : prev, ws);
+      applyCloudFaults(cloud, faults);
+      out.stats.lidar_s += secondsSince(t0);
+      t0 = Clock::now();
+      core::Frame frame = grid::buildFrame(builder, cloud, ws);
+      const auto gm = grid::groundMetrics(cloud, builder.groundMask(), &builder.spec());
+      out.stats.ground += gm;
+      {
+        // Where the pipeline believes the ground is: about 0 in the ego frame, whatever the
+        // mount (a wrong mount height in the calibration shifts it).
+        const auto& gmask = builder.groundMask();
+        const double hx = 0.5 * builder.spec().extentX(), hy = 0.5 * builder.spec().extentY();
+        for (std::size_t i = 0; i < gmask.size() && i < cloud.size(); ++i)
+          if (gmask[i] && std::fabs(cloud.x[i]) < hx && std::fabs(cloud.y[i]) < hy) {
+            out.stats.ground_z_sum += cloud.z[i];
+            out.stats.ground_z_count += 1;
+          }
+      }
+      const auto& ids = builder.pointSmgm();
+      for (auto id : ids) out.stats.points[std::min<std::size_t>(id, core::kNumSmgmClasses - 1)] += 1;
+      out.stats.points_total += static_cast<double>(ids.size());
+      out.stats.grid_s += secondsSince(t0);
+      prev = ws;
+      first = false;
+      out.frames.push_back(std::move(frame));
     }
-    const auto& ids = builder.pointSmgm();
-    for (auto id : ids) out.stats.points[std::min<std::size_t>(id, core::kNumSmgmClasses - 1)] += 1;
-    out.stats.points_total += static_cast<double>(ids.size());
+    if (!cache_file.empty()) {
+      writeSimCache(cache_file, key, out, builder.spec());
+      out.stats.sim_cache = "written";
+    }
+  }
+
+  const auto t0 = Clock::now();
+  for (auto& frame : out.frames) {
     applyFrameFaults(frame, faults);
     addFrameStats(out.stats, frame);
-    out.stats.grid_s += secondsSince(t0);
-    prev = ws;
-    first = false;
-    out.frames.push_back(std::move(frame));
   }
+  out.stats.grid_s += secondsSince(t0);
   out.digest = framesDigest(out.frames);
   return out;
 }
@@ -769,7 +897,10 @@ CaseResult runCase(const core::SuiteConfig& suite, const std::string& case_name,
     const auto t0 = Clock::now();
     try {
       if (o.log) o.log(c.name + ": simulating " + std::to_string(c.frames) + " frames of " + c.scenario.string());
-      sim = simulate(c, o, faults);
+      // A determinism case always simulates: its second run must not read the first's grids.
+      const bool any_det = std::any_of(c.checks.begin(), c.checks.end(),
+                                       [](const auto& k) { return k.type == CheckType::kDeterminism; });
+      sim = simulate(c, o, faults, any_det ? fs::path{} : o.sim_cache);
       res.seed = sim->seed;
       res.stats["pipeline"] = sim->stats.toJson();
       res.stats["digest"] = sim->digest;

@@ -107,3 +107,43 @@ TEST(RegressRunner, ValidateChecksSuitesWithoutRunning) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("checkpoint"), std::string::npos) << r.out;
 }
+
+// --sim-cache: a fault that acts after the grid builder reuses the healthy grids, with
+// the same check values as a run that simulates; a fault on the clouds re-simulates.
+TEST(RegressRunner, SimCacheReusesGridsWhereTheFaultAllows) {
+  fs::create_directories(kDir);
+  const fs::path s = kDir / "suite-cache.yaml";
+  std::ofstream(s) << "name: cache\ncases:\n  - name: c\n    scenario: " << kScenario
+                   << "\n    frames: 20\n    checks:\n"
+                      "      - {type: cells, class: unobserved, min: 0, max: 1}\n"
+                      "      - {type: agent_occupancy, class: all, min: 0}\n"
+                      "      - {type: ground_removal, quantity: height, min: -1, max: 1}\n";
+  const fs::path cache = kDir / "sim-cache";
+  fs::remove_all(cache);
+  auto result = [&](const std::string& name) {
+    return nlohmann::json::parse(slurp(kDir / name / "cases" / "c" / "result.json"));
+  };
+  auto go = [&](const std::string& name, const std::string& extra) {
+    const auto r = run("regress " + s.string() + " --out " + (kDir / name).string() + " " + extra);
+    EXPECT_EQ(r.code, 0) << r.out;
+    return result(name);
+  };
+  const auto fresh = go("cache-fresh", "--inject-fault grid_mirrored");
+  const auto written = go("cache-written", "--inject-fault grid_mirrored --sim-cache " + cache.string());
+  const auto hit = go("cache-hit", "--inject-fault grid_mirrored --sim-cache " + cache.string());
+  const auto cloud = go("cache-cloud", "--inject-fault mount_height=0.5 --sim-cache " + cache.string());
+  EXPECT_EQ(fresh["stats"]["pipeline"]["sim_cache"], "off");
+  EXPECT_EQ(written["stats"]["pipeline"]["sim_cache"], "written");
+  EXPECT_EQ(hit["stats"]["pipeline"]["sim_cache"], "hit");
+  EXPECT_EQ(cloud["stats"]["pipeline"]["sim_cache"], "off");
+  EXPECT_EQ(hit["stats"]["pipeline"]["stage_seconds"]["lidar"].get<double>(), 0.0);
+  EXPECT_EQ(hit["stats"]["digest"], fresh["stats"]["digest"]);
+  ASSERT_EQ(hit["checks"].size(), fresh["checks"].size());
+  for (std::size_t i = 0; i < fresh["checks"].size(); ++i)
+    EXPECT_EQ(hit["checks"][i]["value"], fresh["checks"][i]["value"]) << fresh["checks"][i]["name"];
+  // The cloud fault moved the ground height: it did not read the healthy grids.
+  EXPECT_GT(cloud["checks"][2]["value"].get<double>(), fresh["checks"][2]["value"].get<double>() + 0.3);
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(cache)) ++entries;
+  EXPECT_EQ(entries, 1u);
+}
