@@ -716,29 +716,50 @@ struct Lidar::Impl {
   void emit(const Stage& S, int c0, int c1, std::size_t o, core::LabeledCloud& cloud) const {
     const std::size_t st = static_cast<std::size_t>(stride16), chunks = st / 16;
     const int beams = sensor.beams();
-    const auto& ca = sensor.cosAzimuth();
-    const auto& sa = sensor.sinAzimuth();
-    std::size_t n = o;
+    const float* ca = sensor.cosAzimuth().data();
+    const float* sa = sensor.sinAzimuth().data();
+    const float* ce = ce16.data();
+    const float* se = se16.data();
+    // Everything in locals: the float stores could otherwise alias the column state.
+    float* X = cloud.x.data() + o;
+    float* Y = cloud.y.data() + o;
+    float* Z = cloud.z.data() + o;
+    float* I = cloud.intensity.data() + o;
+    float* R = cloud.range.data() + o;
+    float* T = cloud.time_offset.data() + o;
+    std::uint16_t* L = cloud.label.data() + o;
+    std::uint16_t* G = cloud.ring.data() + o;
+    std::uint16_t* C = cloud.column.data() + o;
+    std::uint32_t* N = cloud.instance.data() + o;
+    const float* sr = S.range.data();
+    const float* si = S.intensity.data();
+    const std::uint32_t* sl = S.label32.data();
+    const std::uint32_t* sn = S.instance.data();
+    const std::uint16_t* sk = S.keep16.data();
+    std::size_t n = 0;
     for (int c = c0; c < c1; ++c) {
       const ColumnState& s = columns[static_cast<std::size_t>(c)];
-      const float cac = ca[static_cast<std::size_t>(c)], sac = sa[static_cast<std::size_t>(c)];
+      const float a0 = s.A[0], a1 = s.A[1], a2 = s.A[2], a3 = s.A[3], a4 = s.A[4], a5 = s.A[5], a6 = s.A[6],
+                  a7 = s.A[7], a8 = s.A[8], b0 = s.b[0], b1 = s.b[1], b2 = s.b[2], dt = s.dt;
+      const float cac = ca[c], sac = sa[c];
+      const std::uint16_t col = static_cast<std::uint16_t>(c);
       const std::size_t j = static_cast<std::size_t>(c - c0);
       for (int r = 0; r < beams; ++r) {
-        if (!((S.keep16[j * chunks + static_cast<std::size_t>(r) / 16] >> (r & 15)) & 1u)) continue;
+        if (!((sk[j * chunks + static_cast<std::size_t>(r) / 16] >> (r & 15)) & 1u)) continue;
         const std::size_t i = j * st + static_cast<std::size_t>(r);
-        const float t = S.range[i];
-        const float tc = t * ce16[static_cast<std::size_t>(r)];
-        const float vx = tc * cac, vy = tc * sac, vz = t * se16[static_cast<std::size_t>(r)];
-        cloud.x[n] = s.A[0] * vx + s.A[1] * vy + s.A[2] * vz + s.b[0];
-        cloud.y[n] = s.A[3] * vx + s.A[4] * vy + s.A[5] * vz + s.b[1];
-        cloud.z[n] = s.A[6] * vx + s.A[7] * vy + s.A[8] * vz + s.b[2];
-        cloud.intensity[n] = S.intensity[i];
-        cloud.range[n] = t;
-        cloud.time_offset[n] = s.dt;
-        cloud.label[n] = static_cast<std::uint16_t>(S.label32[i]);
-        cloud.ring[n] = static_cast<std::uint16_t>(r);
-        cloud.column[n] = static_cast<std::uint16_t>(c);
-        cloud.instance[n] = S.instance[i];
+        const float t = sr[i];
+        const float tc = t * ce[r];
+        const float vx = tc * cac, vy = tc * sac, vz = t * se[r];
+        X[n] = a0 * vx + a1 * vy + a2 * vz + b0;
+        Y[n] = a3 * vx + a4 * vy + a5 * vz + b1;
+        Z[n] = a6 * vx + a7 * vy + a8 * vz + b2;
+        I[n] = si[i];
+        R[n] = t;
+        T[n] = dt;
+        L[n] = static_cast<std::uint16_t>(sl[i]);
+        G[n] = static_cast<std::uint16_t>(r);
+        C[n] = col;
+        N[n] = sn[i];
         ++n;
       }
     }
