@@ -2,6 +2,7 @@
 // through ground removal + measurement grid + Dempster fusion + SMGM, on one core;
 // and each stage alone for the split. docs/PERFORMANCE.md records the figures.
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include "predictor/grid/dempster.hpp"
 #include "predictor/grid/grid_builder.hpp"
@@ -33,19 +34,57 @@ void BM_GridBuilderSweep(benchmark::State& st) {
 }
 BENCHMARK(BM_GridBuilderSweep)->Unit(benchmark::kMillisecond);
 
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+void barePass(const core::LabeledCloud& c, std::vector<std::uint32_t>& hits);
+
+// The builder and the bare pass (below) alternating in one loop, each timed in thread
+// CPU time, so the ratio builder / bare comes from the same moments of the VM.
+void BM_BuilderVsBare(benchmark::State& st) {
+  const core::LabeledCloud& c = sweep();
+  grid::GridBuilder b(core::GridBuilderConfig{});
+  std::vector<std::uint32_t> hits(core::GridSpec{}.cellCount());
+  double x = 0, t_builder = 0, t_bare = 0;
+  for (auto _ : st) {
+    const double t0 = threadCpuSeconds();
+    barePass(c, hits);
+    benchmark::DoNotOptimize(hits.data());
+    const double t1 = threadCpuSeconds();
+    b.addSweep(c, {x, 0, 0});
+    x += 1.0;
+    benchmark::DoNotOptimize(b.eogm().occ.data());
+    const double t2 = threadCpuSeconds();
+    t_bare += t1 - t0;
+    t_builder += t2 - t1;
+  }
+  const double n = static_cast<double>(st.iterations());
+  st.counters["builder_ms"] = 1e3 * t_builder / n;
+  st.counters["bare_ms"] = 1e3 * t_bare / n;
+  st.counters["ratio"] = t_builder / t_bare;
+}
+BENCHMARK(BM_BuilderVsBare)->Unit(benchmark::kMillisecond);
+
 // Floor: one pass over the points computing each one's grid cell (what any grid
 // builder must at least do); the builder's figure is reported as a multiple of it.
+void barePass(const core::LabeledCloud& c, std::vector<std::uint32_t>& hits) {
+  const core::GridSpec s;
+  const float inv = static_cast<float>(1.0 / s.resolution), h = 64.f;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const float r = h - c.y[i] * inv, col = h + c.x[i] * inv;
+    if (r >= 0.f && r < 128.f && col >= 0.f && col < 128.f && c.z[i] < 3.f)
+      ++hits[static_cast<std::size_t>(r) * 128 + static_cast<std::size_t>(col)];
+  }
+}
+
 void BM_BarePointPass(benchmark::State& st) {
   const core::LabeledCloud& c = sweep();
-  const core::GridSpec s;
-  std::vector<std::uint32_t> hits(s.cellCount());
-  const float inv = static_cast<float>(1.0 / s.resolution), h = 64.f;
+  std::vector<std::uint32_t> hits(core::GridSpec{}.cellCount());
   for (auto _ : st) {
-    for (std::size_t i = 0; i < c.size(); ++i) {
-      const float r = h - c.y[i] * inv, col = h + c.x[i] * inv;
-      if (r >= 0.f && r < 128.f && col >= 0.f && col < 128.f && c.z[i] < 3.f)
-        ++hits[static_cast<std::size_t>(r) * 128 + static_cast<std::size_t>(col)];
-    }
+    barePass(c, hits);
     benchmark::DoNotOptimize(hits.data());
   }
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/error.hpp"
+#include "predictor/grid/sweep_geometry.hpp"  // OGM_GRID_SIMD_CLONES
 
 namespace ogm::grid {
 
@@ -24,25 +25,15 @@ Mass combine(Mass a, Mass b, float* conflict) {
   return m;
 }
 
-void fuseGrid(const core::EvidentialGrid& prior, const core::EvidentialGrid& meas, float alpha,
-              core::EvidentialGrid& post, std::vector<float>* conflict) {
-  if (prior.spec != meas.spec || prior.occ.size() != meas.occ.size()) {
-    throw core::Error("grid::fuseGrid(...) : prior grid " + prior.spec.str() + " and measurement grid " +
-                      meas.spec.str() + " differ");
-  }
-  const std::size_t n = meas.occ.size();
-  post.spec = meas.spec;
-  post.occ.resize(n);
-  post.free.resize(n);
-  if (conflict) conflict->assign(n, 0.f);
-  // The same arithmetic as age() + combine(), written out so the loop vectorises.
-  const float* po = prior.occ.data();
-  const float* pf = prior.free.data();
-  const float* zo = meas.occ.data();
-  const float* zf = meas.free.data();
-  float* oo = post.occ.data();
-  float* of = post.free.data();
-  float* kk = conflict ? conflict->data() : nullptr;
+namespace {
+
+// The same arithmetic as age() + combine() per cell, over __restrict arrays with only
+// selects of finished values, so GCC vectorises it (SSE2). `kk` (conflict) only when
+// kKeep.
+template <bool kKeep>
+OGM_GRID_SIMD_CLONES void fuseKernel(const float* __restrict po, const float* __restrict pf, const float* __restrict zo,
+                                     const float* __restrict zf, float* __restrict oo, float* __restrict of,
+                                     float* __restrict kk, std::size_t n, float alpha) {
   for (std::size_t i = 0; i < n; ++i) {
     const float ao = std::min(alpha * po[i], 1.f - pf[i]), af = std::min(alpha * pf[i], 1.f - po[i]);
     const float au = 1.f - ao - af, bu = 1.f - zo[i] - zf[i];
@@ -55,7 +46,35 @@ void fuseGrid(const core::EvidentialGrid& prior, const core::EvidentialGrid& mea
     mf = std::clamp(mf, 0.f, 1.f - mo);
     oo[i] = total ? zo[i] : mo;
     of[i] = total ? zf[i] : mf;
-    if (kk) kk[i] = k;
+    if constexpr (kKeep) kk[i] = k;
+  }
+}
+
+}  // namespace
+
+void fuseGrid(const core::EvidentialGrid& prior, const core::EvidentialGrid& meas, float alpha,
+              core::EvidentialGrid& post, std::vector<float>* conflict) {
+  if (prior.spec != meas.spec || prior.occ.size() != meas.occ.size()) {
+    throw core::Error("grid::fuseGrid(...) : prior grid " + prior.spec.str() + " and measurement grid " +
+                      meas.spec.str() + " differ");
+  }
+  const std::size_t n = meas.occ.size();
+  post.spec = meas.spec;
+  if (&post == &prior || &post == &meas) {  // in place: the kernel needs distinct arrays
+    core::EvidentialGrid tmp;
+    fuseGrid(prior, meas, alpha, tmp, conflict);
+    post = std::move(tmp);
+    return;
+  }
+  post.occ.resize(n);
+  post.free.resize(n);
+  if (conflict) {
+    conflict->resize(n);
+    fuseKernel<true>(prior.occ.data(), prior.free.data(), meas.occ.data(), meas.free.data(), post.occ.data(),
+                     post.free.data(), conflict->data(), n, alpha);
+  } else {
+    fuseKernel<false>(prior.occ.data(), prior.free.data(), meas.occ.data(), meas.free.data(), post.occ.data(),
+                      post.free.data(), nullptr, n, alpha);
   }
 }
 

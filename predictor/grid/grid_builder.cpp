@@ -1,6 +1,6 @@
 #include "predictor/grid/grid_builder.hpp"
 
-#include <xmmintrin.h>  // SSE: part of the x86-64 baseline
+#include <emmintrin.h>  // SSE2: part of the x86-64 baseline
 
 #include <algorithm>
 #include <cmath>
@@ -21,10 +21,20 @@ namespace {
 constexpr int kK = core::kNumSmgmClasses;
 
 // Per-point quantities of step 3 for one block of points, branch-free over arrays
-// that never alias (__restrict) so GCC vectorises it: the grid cell (`spare` outside),
-// the azimuth bin and flags kCount (finite, at or below the height limit), kRay (also
-// outside the ego body), kGround, kInside; plus the block's counts for SweepStats.
-constexpr std::uint8_t kCount = 1, kRay = 2, kGround = 4, kInside = 8;
+// that never alias (__restrict) so GCC vectorises it (SSE2, AVX2 or AVX-512 clones:
+// OGM_GRID_SIMD_CLONES).
+// Every output is what the per-point loop of step 3 needs, already selected:
+//   key    the SMGM count slot cell * kK + id; points that do not count (non-finite,
+//          above the height limit) and points outside the grid use the spare cell's row
+//          (`spare` * kK + id, never resolved, cleared after each sweep);
+//   occ    the cell a non-ground return marks occupied (`spare` when it marks none:
+//          ground, outside the grid, not counted, or inside the ego's body);
+//   bin    the azimuth bin; to_occ / to_end the point's contribution to the bin's first
+//          occupied range (min) and farthest ground range (max), +inf / -inf (the
+//          neutral elements) when it gives none;
+//   cell   the grid cell (`spare` outside); gsel 1 for a ray-ending ground return inside
+//          the grid (its own cell is free up to the bin's first occupied range);
+// plus the block's counts for SweepStats.
 struct PointParams {
   float hl, inv, hr, hc, rows_f, cols_f, ego_hl, ego_hw, bin_scale;
   std::uint32_t cols, spare, last_bin;
@@ -32,10 +42,15 @@ struct PointParams {
 struct BlockCounts {
   std::uint32_t ground = 0, above = 0, outside = 0;
 };
-BlockCounts pointBlock(const PointParams& p, std::size_t m, const float* __restrict xs, const float* __restrict ys,
-                       const float* __restrict zs, const float* __restrict az, const std::uint8_t* __restrict valid,
-                       const std::uint8_t* __restrict gnd, std::uint32_t* __restrict cell_out,
-                       std::uint32_t* __restrict bin_out, std::uint8_t* __restrict flag_out) {
+OGM_GRID_SIMD_CLONES BlockCounts pointBlock(const PointParams& p, std::size_t m, const float* __restrict xs,
+                                            const float* __restrict ys, const float* __restrict zs,
+                                            const float* __restrict az, const float* __restrict rg,
+                                            const std::uint8_t* __restrict valid, const std::uint8_t* __restrict gnd,
+                                            const std::uint8_t* __restrict ids, std::uint32_t* __restrict key_out,
+                                            std::uint32_t* __restrict occ_out, std::uint32_t* __restrict bin_out,
+                                            std::uint32_t* __restrict cell_out, std::uint32_t* __restrict gsel_out,
+                                            float* __restrict to_occ_out, float* __restrict to_end_out) {
+  constexpr float kInfF = std::numeric_limits<float>::infinity();
   std::uint32_t n_ground = 0, n_above = 0, n_outside = 0;
   for (std::size_t j = 0; j < m; ++j) {
     const bool v = valid[j] != 0, g = gnd[j] != 0;
@@ -47,12 +62,19 @@ BlockCounts pointBlock(const PointParams& p, std::size_t m, const float* __restr
     // Truncation is floor here: only in-grid (non-negative) values are converted.
     const std::uint32_t row = static_cast<std::uint32_t>(static_cast<int>(inside ? fr : 0.f));
     const std::uint32_t col = static_cast<std::uint32_t>(static_cast<int>(inside ? fc : 0.f));
-    cell_out[j] = inside ? row * p.cols + col : p.spare;
+    const std::uint32_t cell = inside ? row * p.cols + col : p.spare;
     const bool body = (std::fabs(x) <= p.ego_hl) & (std::fabs(y) <= p.ego_hw);
+    const bool ray = count & !body;
     // az * bin_scale lies in [0, bins]: the conversion gives what the size_t one did.
     const std::uint32_t b = static_cast<std::uint32_t>(static_cast<int>(az[j] * p.bin_scale));
+    const float r = rg[j];
+    cell_out[j] = cell;
+    key_out[j] = (count ? cell : p.spare) * kK + ids[j];
+    occ_out[j] = ray & !g ? cell : p.spare;
     bin_out[j] = b < p.last_bin ? b : p.last_bin;
-    flag_out[j] = static_cast<std::uint8_t>(count * kCount + (count & !body) * kRay + g * kGround + inside * kInside);
+    to_occ_out[j] = ray & !g ? r : kInfF;
+    to_end_out[j] = ray & g ? r : -kInfF;
+    gsel_out[j] = ray & g & inside;
     n_ground += v & g;
     n_above += v & high;
     n_outside += count & !inside;
@@ -156,22 +178,16 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
   applySegmentationNoise(cloud, cfg_.noise, frame_index, point_ids_);
   const std::uint8_t* ids = point_ids_.data();
 
-  // 3. One pass over the points: occupied cells, per-bin first occupied range and last
+  // 3. Per block of points: occupied cells, per-bin first occupied range and last
   //    ground range, SMGM counts. Points inside the ego footprint do not occupy or end
   //    rays (the footprint gets mass_ego); points above the height limit are ignored.
-  //    Branch-light: a point outside the grid writes to one spare cell (index `cells`)
-  //    of occ_, free_ and counts_ instead of being tested again, and a ground
-  //    point's record is always written and kept only when inside the grid.
-  //    Consecutive points often share a count (a column of beams on one wall cell):
-  //    the running count stays in a register while the key repeats and the array is
-  //    read only when it changes (otherwise from a slot past the end that is never
-  //    written, a select rather than a branch, so the load waits on no store-to-load
-  //    forward). A bin's running min/max also stays in registers and is written back
-  //    when the bin changes (a branch: a sweep in column order changes bin every ~100
-  //    points). Both give exactly the counts and minima/maxima of updating the arrays
-  //    point by point.
-  //    The per-point cell, bin and flags come from a vectorised pass over blocks of
-  //    points (pointBlock) that stay in L1.
+  //    A vectorised pass (pointBlock) turns each point of the block into its count
+  //    slot, bin, the bin contributions and the cell it occupies, all selected
+  //    already (a point outside the grid or without a contribution uses the spare cell
+  //    `cells` of occ_ and counts_, or the neutral +inf / -inf); then two short
+  //    loops over the block's L1 arrays: (a) the counts, the occupied cells and the
+  //    ground returns' records, (b) the bins' running min / max. Each gives exactly
+  //    what updating the arrays point by point gives.
   const std::size_t spare = cells;
   occ_.assign(cells + 1, 0);
   free_.assign(cells + 1, 0);
@@ -209,67 +225,91 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
   const std::uint32_t last_bin = static_cast<std::uint32_t>(bins - 1), no_bin = static_cast<std::uint32_t>(bins);
   const std::uint32_t no_key = static_cast<std::uint32_t>((cells + 1) * kK);  // never written
   std::uint32_t prev_key = no_key, run_count = 0;
-  std::uint32_t prev_b = no_bin;  // the bin whose running min / max are run_occ / run_end
-  float run_occ = 0.f, run_end = 0.f;
+  std::uint32_t prev_b = no_bin;  // the bin whose running min / max are in acc_occ / acc_end
+  __m128 acc_occ = _mm_set1_ps(bin_occ[no_bin]), acc_end = _mm_set1_ps(bin_end[no_bin]);
   const PointParams pp{
       hl, inv, hr, hc, rows_f, cols_f, ego_hl, ego_hw, bin_scale, cols_u, static_cast<std::uint32_t>(spare), last_bin};
-  constexpr std::size_t kBlock = 1024;  // the block's per-point arrays stay in L1
-  std::uint32_t blk_cell[kBlock], blk_bin[kBlock];
-  std::uint8_t blk_flag[kBlock];
+  constexpr std::size_t kBlock = 512;  // the block's per-point arrays (14 KB) stay in L1
+  alignas(16) std::uint32_t blk_key[kBlock], blk_occ[kBlock], blk_bin[kBlock], blk_cell[kBlock], blk_gsel[kBlock];
+  alignas(16) float blk_to_occ[kBlock], blk_to_end[kBlock];
+  // The running min / max of bin prev_b, 4 lanes each: written back (reduced over the
+  // lanes) when the bin changes. min / max of a set do not depend on the grouping.
+  auto flushBin = [&] {
+    __m128 o = _mm_min_ps(acc_occ, _mm_movehl_ps(acc_occ, acc_occ));
+    o = _mm_min_ss(o, _mm_shuffle_ps(o, o, 1));
+    __m128 e = _mm_max_ps(acc_end, _mm_movehl_ps(acc_end, acc_end));
+    e = _mm_max_ss(e, _mm_shuffle_ps(e, e, 1));
+    bin_occ[prev_b] = _mm_cvtss_f32(o);
+    bin_end[prev_b] = _mm_cvtss_f32(e);
+  };
   for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
     const std::size_t m = std::min(kBlock, n - i0);
-    const BlockCounts bc =
-        pointBlock(pp, m, xs + i0, ys + i0, zs + i0, az + i0, valid + i0, gnd + i0, blk_cell, blk_bin, blk_flag);
+    const BlockCounts bc = pointBlock(pp, m, xs + i0, ys + i0, zs + i0, az + i0, rg + i0, valid + i0, gnd + i0,
+                                      ids + i0, blk_key, blk_occ, blk_bin, blk_cell, blk_gsel, blk_to_occ, blk_to_end);
     ground_count += bc.ground;
     above += bc.above;
     outside += bc.outside;
-    const std::uint8_t* bids = ids + i0;
+    // (a) SMGM counts. Consecutive points often share a slot (a column of beams on one
+    //     wall cell): the running count stays in a register while the key repeats and
+    //     the array is read only when it changes (otherwise from a slot past the end
+    //     that is never written, a select rather than a branch, so the load waits on no
+    //     store-to-load forward). The same counts as incrementing point by point.
+    //     In the same loop: the occupied cell (`spare` for none) and the ground
+    //     return's record (written always, kept when selected).
     const float* brg = rg + i0;
     for (std::size_t j = 0; j < m; ++j) {
-      const std::uint8_t f = blk_flag[j];
-      if (!(f & kCount)) continue;
-      const std::uint32_t cell = blk_cell[j];
-      {
-        const std::uint32_t key = cell * kK + bids[j];
-        const std::uint32_t same = 0u - static_cast<std::uint32_t>(key == prev_key);  // all ones or zero
-        const std::uint32_t src = (no_key & same) | (key & ~same);
-        run_count = ((run_count & same) | (counts[src] & ~same)) + 1;
-        if (__builtin_expect(run_count == 256, 0)) {  // carry into the cell's 32-bit counts
-          counts_hi[key] += 256;
-          counts_hi_cell[cell] = 1;
-          run_count = 0;
-        }
-        counts[key] = static_cast<std::uint8_t>(run_count);
-        prev_key = key;
+      const std::uint32_t key = blk_key[j];
+      const std::uint32_t same = 0u - static_cast<std::uint32_t>(key == prev_key);  // all ones or zero
+      const std::uint32_t src = (no_key & same) | (key & ~same);
+      run_count = ((run_count & same) | (counts[src] & ~same)) + 1;
+      if (__builtin_expect(run_count == 256, 0)) {  // carry into the cell's 32-bit counts
+        counts_hi[key] += 256;
+        counts_hi_cell[key / kK] = 1;
+        run_count = 0;
       }
-      if (!(f & kRay)) continue;  // the ego's own body
+      counts[key] = static_cast<std::uint8_t>(run_count);
+      prev_key = key;
+      occ[blk_occ[j]] = 1;
+      gp[ng] = {blk_cell[j], blk_bin[j], brg[j]};
+      ng += blk_gsel[j];
+    }
+    // (b) Per bin, first occupied range (min) and farthest ground range (max), 4 points
+    //     at a time while they share the running bin (a sweep in column order changes
+    //     bin every ~100 points); a group that changes bin goes point by point.
+    std::size_t j = 0;
+    for (; j + 4 <= m; j += 4) {
+      const __m128i bv = _mm_load_si128(reinterpret_cast<const __m128i*>(blk_bin + j));
+      const __m128i eq = _mm_cmpeq_epi32(bv, _mm_set1_epi32(static_cast<int>(prev_b)));
+      if (__builtin_expect(_mm_movemask_ps(_mm_castsi128_ps(eq)) == 0xF, 1)) {
+        acc_occ = _mm_min_ps(_mm_load_ps(blk_to_occ + j), acc_occ);
+        acc_end = _mm_max_ps(_mm_load_ps(blk_to_end + j), acc_end);
+        continue;
+      }
+      for (std::size_t q = j; q < j + 4; ++q) {
+        const std::uint32_t b = blk_bin[q];
+        if (b != prev_b) {
+          flushBin();
+          acc_occ = _mm_set1_ps(bin_occ[b]);
+          acc_end = _mm_set1_ps(bin_end[b]);
+          prev_b = b;
+        }
+        acc_occ = _mm_min_ps(_mm_set1_ps(blk_to_occ[q]), acc_occ);
+        acc_end = _mm_max_ps(_mm_set1_ps(blk_to_end[q]), acc_end);
+      }
+    }
+    for (; j < m; ++j) {
       const std::uint32_t b = blk_bin[j];
-      const float r = brg[j];
-      const bool g = (f & kGround) != 0;
-      if (b != prev_b) {  // rare in a sweep in column order: predictable
-        bin_end[prev_b] = run_end;
-        bin_occ[prev_b] = run_occ;
-        run_end = bin_end[b];
-        run_occ = bin_occ[b];
+      if (b != prev_b) {
+        flushBin();
+        acc_occ = _mm_set1_ps(bin_occ[b]);
+        acc_end = _mm_set1_ps(bin_end[b]);
         prev_b = b;
       }
-      {
-        // A ground return may raise the bin's end, any other lower its first occupied
-        // range: max(g ? r : -inf, end) and min(g ? inf : r, occ) are exactly that
-        // (-inf > end and inf < occ are false). minss / maxss as intrinsics keep the
-        // running values in vector registers (GCC otherwise uses integer cmovs).
-        constexpr float kInfF = std::numeric_limits<float>::infinity();
-        const float to_end = g ? r : -kInfF, to_occ = g ? kInfF : r;
-        run_end = _mm_cvtss_f32(_mm_max_ss(_mm_set_ss(to_end), _mm_set_ss(run_end)));
-        run_occ = _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(to_occ), _mm_set_ss(run_occ)));
-      }
-      occ[g ? spare : cell] = 1;
-      gp[ng] = {cell, b, r};
-      ng += (f & (kGround | kInside)) == (kGround | kInside);
+      acc_occ = _mm_min_ps(_mm_set1_ps(blk_to_occ[j]), acc_occ);
+      acc_end = _mm_max_ps(_mm_set1_ps(blk_to_end[j]), acc_end);
     }
   }
-  bin_end[prev_b] = run_end;  // the last bin's running values (or the spare slot)
-  bin_occ[prev_b] = run_occ;
+  flushBin();  // the last bin's running values (or the spare slot)
   occ[spare] = 0;
   stats_.ground = ground_count;
   stats_.above_limit = above;
@@ -370,6 +410,13 @@ const SweepStats& GridBuilder::addSweep(const core::LabeledCloud& cloud, const c
 // 1987), free until the first occupied cell, or up to and including the cell of the
 // bin's farthest ground return when no non-ground return ends it. Bins without any
 // return give no evidence.
+// The cells a bin's ray visits depend on the configuration only (the grid is fixed and
+// ego-centred), so the traversal is computed once: per bin, the cells in order and, per
+// cell, the distance t [m] at which the ray leaves it (the crossing the traversal
+// compares with the limit before stepping on). A sweep then walks the table: stop at
+// an occupied cell, else mark it free and stop once t >= limit. t is kept as the
+// largest float not above the double crossing, so for a float limit L the test
+// t >= L is exactly the double test (L <= t_double iff L <= round_down(t_double)).
 void GridBuilder::castRays() {
   const core::GridSpec& s = cfg_.grid;
   const int bins = cfg_.azimuth_bins;
@@ -378,24 +425,46 @@ void GridBuilder::castRays() {
   const int col0 = static_cast<int>(std::floor(u0)), row0 = static_cast<int>(std::floor(v0));
   if (!s.contains(row0, col0)) return;  // sensor outside the grid: no rays through it
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  if (rays_.size() != static_cast<std::size_t>(bins)) {
-    // Each bin's ray set-up depends on the configuration only: computed once.
-    rays_.resize(static_cast<std::size_t>(bins));
+  if (ray_start_.size() != static_cast<std::size_t>(bins) + 1) {
+    ray_cells_.clear();
+    ray_t_.clear();
+    ray_start_.assign(1, 0);
     const double dtheta = 2.0 * core::kPi / bins;
     for (int b = 0; b < bins; ++b) {
       const double th = (b + 0.5) * dtheta;
       const double du = std::cos(th) * inv, dv = -std::sin(th) * inv;  // cells per metre
-      Ray& ray = rays_[static_cast<std::size_t>(b)];
-      ray.sc = du > 0 ? 1 : -1;
-      ray.sr = dv > 0 ? 1 : -1;
-      ray.tc = du != 0 ? (du > 0 ? col0 + 1 - u0 : u0 - col0) / std::abs(du) : kInf;
-      ray.tr = dv != 0 ? (dv > 0 ? row0 + 1 - v0 : v0 - row0) / std::abs(dv) : kInf;
-      ray.dc = du != 0 ? 1.0 / std::abs(du) : kInf;
-      ray.dr = dv != 0 ? 1.0 / std::abs(dv) : kInf;
+      const int sc = du > 0 ? 1 : -1, sr = dv > 0 ? 1 : -1;
+      double tc = du != 0 ? (du > 0 ? col0 + 1 - u0 : u0 - col0) / std::abs(du) : kInf;
+      double tr = dv != 0 ? (dv > 0 ? row0 + 1 - v0 : v0 - row0) / std::abs(dv) : kInf;
+      const double dc = du != 0 ? 1.0 / std::abs(du) : kInf;
+      const double dr = dv != 0 ? 1.0 / std::abs(dv) : kInf;
+      int col = col0, row = row0;
+      while (true) {
+        ray_cells_.push_back(static_cast<std::uint32_t>(s.index(row, col)));
+        double t;
+        if (tc < tr) {
+          t = tc;
+          col += sc;
+          tc += dc;
+        } else {
+          t = tr;
+          row += sr;
+          tr += dr;
+        }
+        float tf = static_cast<float>(t);
+        if (static_cast<double>(tf) > t) tf = std::nextafter(tf, -std::numeric_limits<float>::infinity());
+        ray_t_.push_back(tf);
+        if (col < 0 || col >= s.cols || row < 0 || row >= s.rows) break;
+      }
+      ray_start_.push_back(static_cast<std::uint32_t>(ray_cells_.size()));
     }
   }
+  const std::uint8_t* occ = occ_.data();
+  std::uint8_t* fr = free_.data();
+  const std::uint32_t* cells = ray_cells_.data();
+  const float* ts = ray_t_.data();
   for (int b = 0; b < bins; ++b) {
-    double limit;  // [m]
+    float limit;  // [m]
     if (std::isfinite(bin_occ_[static_cast<std::size_t>(b)])) {
       limit = bin_occ_[static_cast<std::size_t>(b)];
     } else if (bin_end_[static_cast<std::size_t>(b)] >= 0.f) {
@@ -403,25 +472,12 @@ void GridBuilder::castRays() {
     } else {
       continue;
     }
-    const Ray& ray = rays_[static_cast<std::size_t>(b)];
-    int col = col0, row = row0;
-    const int sc = ray.sc, sr = ray.sr;
-    double tc = ray.tc, tr = ray.tr;
-    const double dc = ray.dc, dr = ray.dr;
-    while (true) {
-      const std::size_t idx = s.index(row, col);
-      if (occ_[idx]) break;
-      free_[idx] = 1;
-      if (tc < tr) {
-        if (tc >= limit) break;
-        col += sc;
-        tc += dc;
-      } else {
-        if (tr >= limit) break;
-        row += sr;
-        tr += dr;
-      }
-      if (col < 0 || col >= s.cols || row < 0 || row >= s.rows) break;
+    const std::uint32_t end = ray_start_[static_cast<std::size_t>(b) + 1];
+    for (std::uint32_t k = ray_start_[static_cast<std::size_t>(b)]; k < end; ++k) {
+      const std::uint32_t c = cells[k];
+      if (occ[c]) break;
+      fr[c] = 1;
+      if (ts[k] >= limit) break;
     }
   }
 }

@@ -84,11 +84,11 @@ class GridBuilder {
   std::vector<std::uint32_t> counts_hi_;
   std::vector<std::uint8_t> counts_hi_cell_;
   bool counts_dirty_ = false;  ///< set while a sweep's counts are in counts_
-  struct Ray {                 ///< one azimuth bin's 2-D ray from the sensor cell
-    int sc, sr;                ///< column / row step
-    double tc, tr, dc, dr;     ///< distance to the first column / row crossing, between crossings [m]
-  };
-  std::vector<Ray> rays_;  ///< per bin, computed on the first sweep (configuration only)
+  // Per azimuth bin, the cells its 2-D ray visits and the distance at which it leaves
+  // each (castRays(); computed on the first sweep, configuration only): bin b's entries
+  // are [ray_start_[b], ray_start_[b + 1]).
+  std::vector<std::uint32_t> ray_start_, ray_cells_;
+  std::vector<float> ray_t_;
   core::EvidentialGrid meas_, posterior_, shifted_;
   core::SemanticGrid smgm_;
   std::vector<float> conflict_;

@@ -66,23 +66,25 @@ class RegionGrowing final : public GroundRemover {
     // back from the value just stored (a store-to-load forward per point). The arrays
     // are written every point, so they always hold the same minima and maxima.
     std::uint32_t prev = cells;  // no cell
-    float run_min = 0.f, run_max = 0.f;
+    // The running values live in vector registers (__m128, lane 0) and are loaded and
+    // stored there directly: as plain floats GCC kept them in integer registers and
+    // moved them to and from XMM around every minss / maxss, which lengthened the
+    // chain through them. min_ss(z, m) / max_ss(z, m) are `z < m ? z : m` /
+    // `z > m ? z : m` exactly.
+    __m128 run_min = _mm_setzero_ps(), run_max = _mm_setzero_ps();
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t c = ci[i];
       if (c >= cells) continue;
-      const float z = zs[i];
       if (c != prev) {
-        run_min = minz[c];
-        run_max = maxz[c];
+        run_min = _mm_load_ss(minz + c);
+        run_max = _mm_load_ss(maxz + c);
         prev = c;
       }
-      // minss / maxss are `z < m ? z : m` / `z > m ? z : m` exactly; written as
-      // intrinsics because GCC otherwise moves the floats through integer cmovs,
-      // which lengthens the chain through run_min / run_max.
-      run_min = _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(z), _mm_set_ss(run_min)));
-      run_max = _mm_cvtss_f32(_mm_max_ss(_mm_set_ss(z), _mm_set_ss(run_max)));
-      minz[c] = run_min;
-      maxz[c] = run_max;
+      const __m128 z = _mm_load_ss(zs + i);
+      run_min = _mm_min_ss(z, run_min);
+      run_max = _mm_max_ss(z, run_max);
+      _mm_store_ss(minz + c, run_min);
+      _mm_store_ss(maxz + c, run_max);
     }
 
     // 2. Grow ground outwards ring by ring. Inside the seed radius the reference is the
@@ -157,9 +159,7 @@ class RegionGrowing final : public GroundRemover {
       thr_[cells + c] = est_[c] + tol;
     }
     thr_[2 * static_cast<std::size_t>(cells)] = std::numeric_limits<float>::quiet_NaN();
-    const float* thr = thr_.data();
-    std::uint8_t* gd = ground.data();
-    for (std::size_t i = 0; i < n; ++i) gd[i] = zs[i] <= thr[ci[i]];
+    groundTest(zs, thr_.data(), ci, ground.data(), n);
   }
 
  private:
@@ -168,10 +168,18 @@ class RegionGrowing final : public GroundRemover {
   std::vector<float> minz_, maxz_, est_, gap_, thr_;
   std::vector<std::uint32_t> cell_;
 
+  // Step 3's per-point test (a gather; vectorised with AVX2).
+  OGM_GRID_SIMD_CLONES static void groundTest(const float* __restrict zs, const float* __restrict thr,
+                                              const std::uint32_t* __restrict ci, std::uint8_t* __restrict gd,
+                                              std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) gd[i] = zs[i] <= thr[ci[i]];
+  }
+
   // Step 1's index per point (see classify()); __restrict parameters so GCC vectorises.
-  static void polarIndex(const std::uint8_t* __restrict valid, const float* __restrict az, const float* __restrict rg,
-                         std::uint32_t* __restrict out, std::size_t n, float sector_scale, float inv_rw, int last_s,
-                         int last_k, int rings, float max_r, std::uint32_t cells) {
+  OGM_GRID_SIMD_CLONES static void polarIndex(const std::uint8_t* __restrict valid, const float* __restrict az,
+                                              const float* __restrict rg, std::uint32_t* __restrict out, std::size_t n,
+                                              float sector_scale, float inv_rw, int last_s, int last_k, int rings,
+                                              float max_r, std::uint32_t cells) {
     for (std::size_t i = 0; i < n; ++i) {
       const int s = std::min(static_cast<int>(az[i] * sector_scale), last_s);
       const float r = rg[i];

@@ -7,12 +7,13 @@ namespace {
 
 // One block of points; returns its non-finite count. Every operation is unconditional
 // and `?:` only selects between finished values, and the arrays are __restrict
-// parameters (distinct vectors), so GCC vectorises the loop with SSE2 (4 points per
-// instruction); -fno-trapping-math (CMakeLists.txt) lets it evaluate the arithmetic of
-// non-finite lanes, whose results are then discarded.
-std::uint32_t geometryBlock(const float* __restrict xs, const float* __restrict ys, const float* __restrict zs,
-                            std::uint8_t* __restrict vd, float* __restrict rg, float* __restrict az, std::uint32_t n,
-                            float sx, float sy) {
+// parameters (distinct vectors), so GCC vectorises the loop (SSE2, AVX2 or AVX-512:
+// 4, 8 or 16 points per instruction, OGM_GRID_SIMD_CLONES); -fno-trapping-math (CMakeLists.txt) lets it evaluate the
+// arithmetic of non-finite lanes, whose results are then discarded.
+OGM_GRID_SIMD_CLONES std::uint32_t geometryBlock(const float* __restrict xs, const float* __restrict ys,
+                                                 const float* __restrict zs, std::uint8_t* __restrict vd,
+                                                 float* __restrict rg, float* __restrict az, std::uint32_t n, float sx,
+                                                 float sy) {
   std::uint32_t bad = 0;
   for (std::uint32_t i = 0; i < n; ++i) {
     // Finite iff |v| <= FLT_MAX (NaN compares false).

@@ -11,6 +11,19 @@
 
 namespace ogm::grid {
 
+// The per-point kernels are compiled three times, for the x86-64 baseline (SSE2), for
+// AVX2 and for x86-64-v4 (AVX-512), and the loader picks the widest one the CPU has
+// (GCC target_clones, an ifunc). The same IEEE operations on 4, 8 or 16 lanes: no
+// contraction into fused multiply-adds (-ffp-contract=off on ogm_grid, as x86-64-v4
+// includes FMA) and no reassociation, so every clone gives bit-identical results.
+// Define OGM_GRID_NO_SIMD_CLONES to build the baseline only.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
+    !defined(OGM_GRID_NO_SIMD_CLONES)
+#define OGM_GRID_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#else
+#define OGM_GRID_SIMD_CLONES
+#endif
+
 inline constexpr float kTwoPi = 6.28318530717958647692f;
 
 /// atan2 in [0, 2 pi) with a 7th-order minimax polynomial (max error ~1e-5 rad), a
