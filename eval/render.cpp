@@ -84,19 +84,44 @@ const OsMesaLib& osmesa() {
 // The GL entry points the renders use (compatibility profile, fixed function).
 struct Gl {
 #define OGM_GL_FN(name) decltype(&::name) name = nullptr;
-#define OGM_GL_FUNCTIONS(X)                                                                                           \
-  X(glViewport)                                                                                                       \
-  X(glClearColor)                                                                                                     \
-  X(glClear)                                                                                                          \
-  X(glEnable)                                                                                                         \
-  X(glDisable)                                                                                                        \
-  X(glGenTextures)                                                                                                    \
-  X(glDeleteTextures)                                                                                                 \
-  X(glBindTexture) X(glTexParameteri) X(glTexImage2D) X(glPixelStorei) X(glTexEnvi) X(glBegin) X(glEnd) X(glVertex3f) \
-      X(glTexCoord2f) X(glColor3ub) X(glColor4ub) X(glMatrixMode) X(glLoadIdentity) X(glLoadMatrixd) X(glOrtho)       \
-          X(glPointSize) X(glLineWidth) X(glFinish) X(glDepthFunc) X(glEnableClientState) X(glDisableClientState)     \
-              X(glVertexPointer) X(glColorPointer) X(glDrawArrays) X(glGetString) X(glPolygonOffset) X(glDepthMask)   \
-                  X(glHint)
+// clang-format off
+#define OGM_GL_FUNCTIONS(X) \
+  X(glViewport)             \
+  X(glClearColor)           \
+  X(glClear)                \
+  X(glEnable)               \
+  X(glDisable)              \
+  X(glGenTextures)          \
+  X(glDeleteTextures)       \
+  X(glBindTexture)          \
+  X(glTexParameteri)        \
+  X(glTexImage2D)           \
+  X(glPixelStorei)          \
+  X(glTexEnvi)              \
+  X(glBegin)                \
+  X(glEnd)                  \
+  X(glVertex3f)             \
+  X(glTexCoord2f)           \
+  X(glColor3ub)             \
+  X(glColor4ub)             \
+  X(glMatrixMode)           \
+  X(glLoadIdentity)         \
+  X(glLoadMatrixd)          \
+  X(glOrtho)                \
+  X(glPointSize)            \
+  X(glLineWidth)            \
+  X(glFinish)               \
+  X(glDepthFunc)            \
+  X(glEnableClientState)    \
+  X(glDisableClientState)   \
+  X(glVertexPointer)        \
+  X(glColorPointer)         \
+  X(glDrawArrays)           \
+  X(glGetString)            \
+  X(glPolygonOffset)        \
+  X(glDepthMask)            \
+  X(glHint)
+  // clang-format on
   OGM_GL_FUNCTIONS(OGM_GL_FN)
 #undef OGM_GL_FN
 };
