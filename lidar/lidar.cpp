@@ -427,6 +427,24 @@ struct Stage {
   }
 };
 
+/// The cloud's output arrays from return `o` on, and a stage's inputs, as plain pointers:
+/// the emitters unpack them into locals, so their stores cannot alias the vectors' members.
+struct EmitPointers {
+  float *x, *y, *z, *intensity, *range, *time;
+  std::uint16_t *label, *ring, *column;
+  std::uint32_t* instance;
+  const float *s_range, *s_intensity;
+  const std::uint32_t *s_label, *s_instance;
+  const std::uint16_t* s_keep;
+};
+
+EmitPointers emitPointers(core::LabeledCloud& c, std::size_t o, const Stage& S) {
+  return {c.x.data() + o,      c.y.data() + o,           c.z.data() + o,     c.intensity.data() + o,
+          c.range.data() + o,  c.time_offset.data() + o, c.label.data() + o, c.ring.data() + o,
+          c.column.data() + o, c.instance.data() + o,    S.range.data(),     S.intensity.data(),
+          S.label32.data(),    S.instance.data(),        S.keep16.data()};
+}
+
 /// Per-thread stages (kept across sweeps; a thread holds as many as it has blocks traced
 /// ahead of the first whose place in the cloud is not yet known: mostly one or two).
 std::deque<Stage>& stages() {
@@ -721,21 +739,7 @@ struct Lidar::Impl {
     const float* ce = ce16.data();
     const float* se = se16.data();
     // Everything in locals: the float stores could otherwise alias the column state.
-    float* X = cloud.x.data() + o;
-    float* Y = cloud.y.data() + o;
-    float* Z = cloud.z.data() + o;
-    float* I = cloud.intensity.data() + o;
-    float* R = cloud.range.data() + o;
-    float* T = cloud.time_offset.data() + o;
-    std::uint16_t* L = cloud.label.data() + o;
-    std::uint16_t* G = cloud.ring.data() + o;
-    std::uint16_t* C = cloud.column.data() + o;
-    std::uint32_t* N = cloud.instance.data() + o;
-    const float* sr = S.range.data();
-    const float* si = S.intensity.data();
-    const std::uint32_t* sl = S.label32.data();
-    const std::uint32_t* sn = S.instance.data();
-    const std::uint16_t* sk = S.keep16.data();
+    const auto [X, Y, Z, I, R, T, L, G, C, N, sr, si, sl, sn, sk] = emitPointers(cloud, o, S);
     std::size_t n = 0;
     for (int c = c0; c < c1; ++c) {
       const ColumnState& s = columns[static_cast<std::size_t>(c)];
@@ -877,21 +881,7 @@ struct Lidar::Impl {
     const auto& sa = sensor.sinAzimuth();
     const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
     // The cloud's arrays in locals: the masked stores could alias the vectors' members.
-    float* X = cloud.x.data() + o;
-    float* Y = cloud.y.data() + o;
-    float* Z = cloud.z.data() + o;
-    float* I = cloud.intensity.data() + o;
-    float* R = cloud.range.data() + o;
-    float* T = cloud.time_offset.data() + o;
-    std::uint16_t* L = cloud.label.data() + o;
-    std::uint16_t* G = cloud.ring.data() + o;
-    std::uint16_t* C = cloud.column.data() + o;
-    std::uint32_t* N = cloud.instance.data() + o;
-    const float* sr = S.range.data();
-    const float* si = S.intensity.data();
-    const std::uint32_t* sl = S.label32.data();
-    const std::uint32_t* sn = S.instance.data();
-    const std::uint16_t* sk = S.keep16.data();
+    const auto [X, Y, Z, I, R, T, L, G, C, N, sr, si, sl, sn, sk] = emitPointers(cloud, o, S);
     std::size_t n = 0;
     for (int c = c0; c < c1; ++c) {
       const ColumnState& s = columns[static_cast<std::size_t>(c)];
