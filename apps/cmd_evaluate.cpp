@@ -21,6 +21,7 @@ namespace {
 struct Args {
   std::string data, out, split = "test", baselines = "persistence,constant_velocity", device = "cpu";
   std::vector<std::string> models, preds;
+  std::vector<std::size_t> qualitative_samples;
   std::size_t max_samples = 0;
   int threads = 2, qualitative = 3;
   float persistence_threshold = 0.65f;
@@ -61,6 +62,9 @@ const bool registered = registerCommand(
        sub.add_option("--threads", a->threads, "Threads for metrics (and model inference)")->capture_default_str();
        sub.add_option("--qualitative", a->qualitative, "Qualitative cases (figures + animations)")
            ->capture_default_str();
+       sub.add_option("--qualitative-samples", a->qualitative_samples,
+                      "Sample indices of the split shown as qualitative cases as well (comma-separated)")
+           ->delimiter(',');
        sub.add_option("--persistence-threshold", a->persistence_threshold,
                       "p(O) above which a predicted cell keeps an object (must exceed 0.5)")
            ->capture_default_str();
@@ -74,6 +78,7 @@ const bool registered = registerCommand(
          o.max_samples = a->max_samples;
          o.threads = a->threads;
          o.config.report.qualitative_cases = a->qualitative;
+         o.config.report.qualitative_samples = a->qualitative_samples;
          o.config.metrics.persistence_threshold = a->persistence_threshold;
          o.provenance = pipeline::provenance();
          o.progress = [](std::size_t d, std::size_t t) { progress("evaluate: samples", d, t); };

@@ -53,6 +53,10 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
   if (n == 0) throw core::Error(o.data.string() + ": split '" + o.split + "' is empty");
   if (o.max_samples > 0) n = std::min(n, o.max_samples);
   const int threads = std::max(1, o.threads);
+  for (const std::size_t idx : o.config.report.qualitative_samples)
+    if (idx >= n)
+      throw core::Error("evaluate: qualitative sample " + std::to_string(idx) + " is out of range (split '" + o.split +
+                        "' of " + o.data.string() + ": " + std::to_string(n) + " samples scored)");
 
   // What to score: prediction files first (their order), then the baselines.
   std::vector<Scored> scored;
@@ -224,7 +228,9 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
       std::min<std::size_t>(dyn_count.size(), static_cast<std::size_t>(std::max(0, o.config.report.qualitative_cases)));
   std::vector<std::size_t> picks;
   for (std::size_t k = 0; k < ncases; ++k) picks.push_back(dyn_count[k].second);
+  for (const std::size_t idx : o.config.report.qualitative_samples) picks.push_back(idx);
   std::sort(picks.begin(), picks.end());
+  picks.erase(std::unique(picks.begin(), picks.end()), picks.end());
   for (std::size_t idx : picks) {
     const io::SampleBatch b = data.read(split, idx, 1, io::kFieldEogm);
     QualitativeCase c;

@@ -39,6 +39,9 @@ struct ReportConfig {
   std::vector<int> qualitative_steps = {1, 5, 10, 15};  ///< predicted steps shown (0.1, 0.5, 1.0, 1.5 s)
   int cell_pixels = 2;                                  ///< figure pixels per grid cell [px]
   double frame_rate = 5.0;                              ///< animation frames per second [Hz]
+  /// Samples (indices into the split) shown in addition to the qualitative_cases picked
+  /// automatically, e.g. a straight-driving and a turning case chosen from the ego poses.
+  std::vector<std::size_t> qualitative_samples;
 };
 
 struct EvalConfig {

@@ -80,4 +80,22 @@ TEST(EvaluateRun, BadInputIsOneClearError) {
   bad = o;
   bad.out = "/proc/nope/report";
   expectError(bad, "/proc/nope");
+  bad = o;
+  bad.config.report.qualitative_samples = {4};
+  expectError(bad, "qualitative sample 4 is out of range");
+}
+
+TEST(EvaluateRun, NamedQualitativeSamplesAreShownBesideTheAutomaticPicks) {
+  Fixture fx("test-evaluate-run-qualitative");
+  ogm::eval::EvaluateOptions o;
+  o.data = fx.data;
+  o.out = fx.dir / "report";
+  o.baselines = {"persistence"};
+  o.config.report.qualitative_cases = 0;
+  o.config.report.qualitative_samples = {3, 1, 3};
+  ogm::eval::evaluateRun(o);
+  EXPECT_TRUE(fs::exists(o.out / "qualitative_1.png"));
+  EXPECT_TRUE(fs::exists(o.out / "qualitative_3.png"));
+  EXPECT_FALSE(fs::exists(o.out / "qualitative_0.png"));
+  EXPECT_FALSE(fs::exists(o.out / "qualitative_2.png"));
 }
