@@ -81,6 +81,36 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("0.5 s", p)
         self.assertIn("1.5 s", p)
         self.assertIn("8/10 (0.80 ± 0.10)", p)
+        # a different count at every step: 0.5 / 1.0 / 1.5 s are steps 5 / 10 / 15 (indices 4 / 9 / 14)
+        doc = fixture()
+        car = doc["evaluations"][0]["models"]["ours"]["object_persistence"]["car"]
+        car["seen"] = [20 + i for i in range(15)]
+        car["held"] = [i for i in range(15)]
+        car["rate"] = [h / s for h, s in zip(car["held"], car["seen"])]
+        row = next(line for line in self.rt.block_persistence(doc, "test").splitlines()
+                   if line.startswith("| " + self.rt.name("ours") + " | car"))
+        self.assertIn("| 4/24 (", row)
+        self.assertIn("| 9/29 (", row)
+        self.assertIn("| 14/34 (", row)
+
+    def test_per_step_rows_with_stderr_and_the_papers_curve(self):
+        doc = fixture()
+        doc["evaluations"][0]["curves"] = {"mse": "docs/results/test/mse.png"}
+        p = self.rt.block_per_step(doc, "test mse")
+        # ours' step 1: 0.02 * 1/8 -> 0.250 x10^-2, stderr 1e-4 -> 0.010
+        self.assertIn("| 0.250 ±0.010 |", p)
+        # the paper's PredNet at 0.1 s, 0.0107852705 -> 1.079 x10^-2, and its Ours at 1.5 s
+        self.assertIn("| paper: " + self.rt.name("prednet") + " | 1.079 |", p)
+        self.assertIn("| 4.696 |", p)
+        self.assertIn("(results/test/mse.png)", p)
+
+    def test_ablations_list_missing_evaluations(self):
+        doc = fixture()
+        doc["ablations"] = [{"model": "ours", "evaluation": "test"},
+                            {"model": "ours-4label", "evaluation": "test-variants"}]
+        a = self.rt.block_ablations(doc, "")
+        self.assertIn("| " + self.rt.name("ours") + " | `test` | 2.000 ± 0.010 [0.0002] |", a)
+        self.assertIn("`test-variants` (not run yet) | – | – | – | 2.93 ± 0.0010 |", a)
 
     def test_verdict_is_provisional_until_every_model_finished(self):
         doc = fixture()
@@ -144,6 +174,19 @@ class CollectResults(unittest.TestCase):
             self.assertAlmostEqual(t[0]["remaining_s"], 50.0)  # (120 - 20) / 2
             self.assertAlmostEqual(t[0]["best_val_loss"], 0.3)
             self.assertTrue(t[0]["state"].startswith("in progress"))
+            self.assertAlmostEqual(t[0]["recent_rates"]["stage1"], 2.0)
+            # compute: time used so far + the remaining passes at the run's recent rate, stage 2
+            # at the probe's (no stage-2 epoch yet)
+            with open(os.path.join(run, "plan.json"), "w") as f:
+                json.dump({"training": [{"name": "prednet", "modules": ["prednet"],
+                                         "budget": {"stage1": 100, "stage2": 20}}]}, f)
+            os.makedirs(os.path.join(run, "probe"))
+            with open(os.path.join(run, "probe", "prednet.log.json"), "w") as f:
+                json.dump({"epochs": [{"stage": 1, "sequences": 8, "seconds": 2.0},
+                                      {"stage": 2, "sequences": 8, "seconds": 8.0}]}, f)
+            c = cr.compute(run, {}, t)
+            row = next(r for r in c["steps"] if r["name"] == "train prednet")
+            self.assertAlmostEqual(row["estimate_s"], 10.0 + 80 / 2.0 + 20 / 1.0)
 
 
 class VerifyModels(unittest.TestCase):
