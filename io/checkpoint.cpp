@@ -16,7 +16,7 @@ std::size_t NamedTensor::numel() const {
 namespace {
 
 void writeGroup(H5::H5File& f, const std::string& group, const std::vector<NamedTensor>& ts) {
-  H5::Group g = f.createGroup(group);
+  H5::Group g = h5::createGroup(f, group);
   for (const auto& t : ts) {
     if (t.numel() != t.data.size())
       throw core::Error("writeCheckpoint(...) : tensor '" + t.name + "' has " + std::to_string(t.data.size()) +

@@ -998,7 +998,7 @@ DatasetWriter::DatasetWriter(const fs::path& path, const DatasetAttributes& attr
     writeAttributes(I.file, I.attrs, deflate);
     for (Split s : kAllSplits) {
       SplitSets& S = I.splits[static_cast<int>(s)];
-      S.group = I.file.createGroup(std::string(splitName(s)));
+      S.group = h5::createGroup(I.file, std::string(splitName(s)));
       for (std::size_t k = 0; k < 6; ++k) {
         h5::Dims chunk = withRows(1, I.row_dims[k]);
         switch (k) {

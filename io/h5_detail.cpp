@@ -72,10 +72,28 @@ H5::StrType vlenUtf8() {
 }
 }  // namespace
 
+H5::DSetCreatPropList untimedDatasetPlist() {
+  H5::DSetCreatPropList plist;
+  if (H5Pset_obj_track_times(plist.getId(), false) < 0) throw core::Error("HDF5: cannot turn off object times");
+  return plist;
+}
+
+H5::Group createGroup(H5::Group& parent, const std::string& name) {
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  if (gcpl < 0) throw core::Error("HDF5: cannot make a group property list for '" + name + "'");
+  H5Pset_obj_track_times(gcpl, false);
+  const hid_t id = H5Gcreate2(parent.getId(), name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  if (id < 0) throw core::Error("HDF5: cannot create group '" + name + "'");
+  H5::Group g(id);  // takes a reference of its own
+  H5Gclose(id);
+  return g;
+}
+
 H5::DataSet writeStrings(H5::Group& g, const std::string& name, const std::vector<std::string>& values) {
   const hsize_t n = values.size();
   H5::DataSpace space(1, &n);
-  H5::DataSet ds = g.createDataSet(name, vlenUtf8(), space);
+  H5::DataSet ds = g.createDataSet(name, vlenUtf8(), space, untimedDatasetPlist());
   std::vector<const char*> ptrs;
   for (const auto& s : values) ptrs.push_back(s.c_str());
   if (n > 0) ds.write(ptrs.data(), vlenUtf8());
@@ -85,7 +103,7 @@ H5::DataSet writeStrings(H5::Group& g, const std::string& name, const std::vecto
 H5::DataSet createExtendibleStrings(H5::Group& g, const std::string& name) {
   const hsize_t zero = 0, maxd = H5S_UNLIMITED, chunk = 256;
   H5::DataSpace space(1, &zero, &maxd);
-  H5::DSetCreatPropList plist;
+  H5::DSetCreatPropList plist = untimedDatasetPlist();
   plist.setChunk(1, &chunk);
   return g.createDataSet(name, vlenUtf8(), space, plist);
 }

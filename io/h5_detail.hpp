@@ -51,6 +51,12 @@ H5::H5File createFile(const std::filesystem::path& p);
 H5::H5File openFile(const std::filesystem::path& p, bool read_write = false);
 
 bool hasChild(const H5::Group& g, const std::string& name);
+
+/// A dataset creation property list whose objects carry no modification times, so the
+/// same content gives the same bytes (HDF5 stamps every object by default).
+H5::DSetCreatPropList untimedDatasetPlist();
+/// Create a group without modification times (see untimedDatasetPlist).
+H5::Group createGroup(H5::Group& parent, const std::string& name);
 std::size_t product(const Dims& d);
 
 /// Write a whole array as a dataset. `chunk` empty = contiguous; deflate 0..9.
@@ -58,7 +64,7 @@ template <typename T>
 H5::DataSet writeArray(H5::Group& g, const std::string& name, const T* data, const Dims& dims, const Dims& chunk = {},
                        int deflate = 4) {
   H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
-  H5::DSetCreatPropList plist;
+  H5::DSetCreatPropList plist = untimedDatasetPlist();
   if (!chunk.empty() && product(dims) > 0) {
     plist.setChunk(static_cast<int>(chunk.size()), chunk.data());
     if (deflate > 0) {
@@ -83,7 +89,7 @@ H5::DataSet createExtendible(H5::Group& g, const std::string& name, const Dims& 
     maxd.push_back(d);
   }
   H5::DataSpace space(static_cast<int>(dims.size()), dims.data(), maxd.data());
-  H5::DSetCreatPropList plist;
+  H5::DSetCreatPropList plist = untimedDatasetPlist();
   plist.setChunk(static_cast<int>(chunk.size()), chunk.data());
   if (deflate > 0) {
     plist.setShuffle();

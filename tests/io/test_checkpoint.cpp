@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
+#include <thread>
 
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
@@ -72,4 +74,21 @@ TEST(Checkpoint, FailedWriteLeavesTheOldFile) {
   EXPECT_THROW(io::writeCheckpoint(f, bad), core::Error);
   EXPECT_EQ(io::readCheckpoint(f).params.size(), 2u);
   fs::remove(f);
+}
+
+TEST(Checkpoint, SameContentGivesTheSameBytes) {
+  // HDF5 stamps objects with their modification time (1 s resolution) unless told not to:
+  // two writes a second apart must still give identical files (exports, SHA-256 in MODELS.md).
+  const fs::path a = fs::temp_directory_path() / "ogm_test_ckpt_a.h5",
+                 b = fs::temp_directory_path() / "ogm_test_ckpt_b.h5";
+  io::writeCheckpoint(a, sample());
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  io::writeCheckpoint(b, sample());
+  auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(bytes(a), bytes(b));
+  fs::remove(a);
+  fs::remove(b);
 }

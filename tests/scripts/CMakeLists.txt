@@ -13,3 +13,8 @@ add_test(NAME results_scripts_unit
          COMMAND ${Python3_EXECUTABLE} -m unittest -v test_results_scripts
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(results_tables_up_to_date results_scripts_unit PROPERTIES LABELS unit TIMEOUT 120)
+# The shipped checkpoints (assets/models/) re-evaluated against the figures in docs/MODELS.md.
+add_test(NAME shipped_models_verify COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/verify-models
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(shipped_models_verify PROPERTIES LABELS unit TIMEOUT 300
+                     ENVIRONMENT "OGMSIM=$<TARGET_FILE:ogmsim>")
