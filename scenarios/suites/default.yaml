@@ -17,6 +17,9 @@ models:
   # this small model loses most moving objects by 0.5 s (as the paper's PredNet baseline
   # does); longer horizons come with the shipped models (docs/REGRESSION.md).
   ours: ${OGM_REGRESSION_MODELS:-../../assets/models/suite}/ours.h5
+  # The results run's PredNet (assets/models/prednet.h5, docs/MODELS.md: cpu.yaml, its
+  # full budget of 10,000 + 2,500 sequence passes), the first shipped checkpoint.
+  prednet: ../../assets/models/prednet.h5
 defaults:
   frames: 60
   stride: 20      # 60 frames = 3 windows of 20 for the cases with predictor checks
@@ -123,6 +126,19 @@ cases:
       - {type: metric, metric: mse, max_ratio: 2.0}
       - {type: object_persistence, class: car, horizon: 0.1, min: 0.3, min_seen: 5}
       - {type: object_persistence, class: all, horizon: 0.1, min: 0.25, min_seen: 10}
+  # The shipped PredNet on the same situation. Over 10 seeds: MSE 0.78-0.98 x persistence
+  # (untrained: 9.9 x); cars held at 0.1 s 0.46-0.92, all moving objects 0.51-0.92
+  # (untrained: 0). At 0.5 s it holds 0.00-0.50 of the cars, too wide for a bound.
+  - name: intersection_prednet
+    scenario: ../intersection.yaml
+    frames: 160
+    stride: 10
+    sequences: 15
+    model: prednet
+    checks:
+      - {type: metric, metric: mse, max_ratio: 1.25}
+      - {type: object_persistence, class: car, horizon: 0.1, min: 0.3, min_seen: 5}
+      - {type: object_persistence, class: all, horizon: 0.1, min: 0.3, min_seen: 10}
   - name: determinism
     scenario: ../roundabout.yaml
     frames: 30
