@@ -18,3 +18,8 @@ add_test(NAME shipped_models_verify COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(shipped_models_verify PROPERTIES LABELS unit TIMEOUT 300
                      ENVIRONMENT "OGMSIM=$<TARGET_FILE:ogmsim>")
+# scripts/reproduce's dataset helpers (scripts/reproduce-tools) on small HDF5 fixtures.
+add_test(NAME reproduce_tools_unit
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_reproduce_tools
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(reproduce_tools_unit PROPERTIES LABELS unit TIMEOUT 120)
