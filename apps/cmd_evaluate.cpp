@@ -101,6 +101,7 @@ const bool registered = registerCommand(
            po.model = ckpt;
            po.data = a->data;
            po.split = a->split;
+           po.max_samples = a->max_samples;  // only what is scored
            po.device = a->device;
            po.threads = a->threads;
            po.provenance = pipeline::provenance();

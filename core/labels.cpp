@@ -144,6 +144,20 @@ std::string_view variantName(LabelVariant v) {
   return "full";
 }
 
+std::string_view variantClassName(LabelVariant v, int id) {
+  if (id < 0 || id >= numClasses(v))
+    throw Error("variantClassName(" + std::string(variantName(v)) + ", " + std::to_string(id) + "): id outside [0, " +
+                std::to_string(numClasses(v)) + ")");
+  if (v == LabelVariant::kFull) return smgmClassName(static_cast<SmgmClass>(id));
+  static constexpr std::string_view kFour[] = {"unobserved", "vehicle", "cyclist", "pedestrian", "others"};
+  static constexpr std::string_view kSix[] = {"unobserved", "vehicle", "cyclist", "pedestrian",
+                                              "building",   "road",    "others"};
+  static constexpr std::string_view kBinary[] = {"unobserved", "vehicle", "others"};
+  if (v == LabelVariant::kFour) return kFour[id];
+  if (v == LabelVariant::kSix) return kSix[id];
+  return kBinary[id];
+}
+
 LabelVariant variantFromName(std::string_view name) {
   for (auto v : {LabelVariant::kFull, LabelVariant::kFour, LabelVariant::kSix, LabelVariant::kBinary}) {
     if (variantName(v) == name) return v;

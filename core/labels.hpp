@@ -83,6 +83,9 @@ std::uint8_t remap(std::uint8_t smgm_id, LabelVariant v);
 /// 256-entry lookup table for remap (fast path for whole grids).
 std::array<std::uint8_t, 256> remapTable(LabelVariant v);
 std::string_view variantName(LabelVariant v);
+/// Name of id `id` in a variant's space ("vehicle", "cyclist", ...; the SMGM class names
+/// for kFull); throws core::Error for an id outside [0, numClasses(v)).
+std::string_view variantClassName(LabelVariant v, int id);
 /// "full"|"4-label"|"6-label"|"binary"; throws core::Error naming the value otherwise.
 LabelVariant variantFromName(std::string_view name);
 

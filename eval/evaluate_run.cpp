@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "eval/baselines.hpp"
+#include "eval/semantic_metrics.hpp"
 #include "io/atomic.hpp"
 #include "io/dataset.hpp"
 #include "io/predictions.hpp"
@@ -29,7 +30,10 @@ struct Scored {
   int baseline = -1;  // index into baselineNames(), or -1 for a file
   std::unique_ptr<io::PredictionReader> reader;
   std::vector<MetricsAccumulator> acc;  // one per thread
-  double baseline_ms = 0;               // summed baseline time
+  int sem_classes = 0;                  // K of the file's pred_smgm; 0 = none
+  core::LabelVariant variant = core::LabelVariant::kFull;
+  std::vector<SemanticAccumulator> sem;  // one per thread, when sem_classes > 0
+  double baseline_ms = 0;                // summed baseline time
 };
 
 std::vector<float> runBaseline(int which, const float* observed, int obs, const core::GridSpec& g, int steps,
@@ -84,9 +88,18 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
     if (s.reader->size() < n)
       throw core::Error(f + ": " + std::to_string(s.reader->size()) + " predictions for " + std::to_string(n) +
                         " samples of split '" + o.split + "'");
-    if (s.reader->size() != data.size(split))
+    // A file covers the whole split, except the ones `evaluate --model` predicts for the
+    // first --max-samples samples only (kind "model").
+    if (s.reader->size() != data.size(split) && !(p.kind == "model" && s.reader->size() == n))
       throw core::Error(f + ": " + std::to_string(s.reader->size()) + " predictions, but split '" + o.split + "' of " +
                         o.data.string() + " has " + std::to_string(data.size(split)) + " samples");
+    if (info.num_classes > 0) {
+      s.variant = core::variantFromName(info.label_variant);
+      if (info.num_classes != core::numClasses(s.variant))
+        throw core::Error(f + ": pred_smgm has " + std::to_string(info.num_classes) + " classes, label variant '" +
+                          info.label_variant + "' has " + std::to_string(core::numClasses(s.variant)));
+      s.sem_classes = info.num_classes;
+    }
     s.name = unique(p.name.empty() ? p.file.stem().string() : p.name);
     s.kind = p.kind;
     s.source = p.source.empty() ? f : p.source;
@@ -116,8 +129,15 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
     if (parent.empty()) parent = ".";
     io::ensureWritableDir(parent);
   }
+  bool any_semantic = false;
   for (auto& s : scored)
-    for (int t = 0; t < threads; ++t) s.acc.emplace_back(spec, steps, o.config.metrics);
+    for (int t = 0; t < threads; ++t) {
+      s.acc.emplace_back(spec, steps, o.config.metrics);
+      if (s.sem_classes > 0) {
+        s.sem.emplace_back(spec, steps, s.variant);
+        any_semantic = true;
+      }
+    }
 
   // Qualitative cases: the samples with the most dynamic cells over the horizon.
   std::vector<std::pair<std::size_t, std::size_t>> dyn_count;  // (count, index)
@@ -125,11 +145,20 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
   const std::size_t batch_size = 16;
   for (std::size_t first = 0; first < n; first += batch_size) {
     const std::size_t count = std::min(batch_size, n - first);
-    const io::SampleBatch b = data.read(split, first, count, io::kFieldEogm | io::kFieldDynamicMask | io::kFieldAgents);
+    const io::SampleBatch b =
+        data.read(split, first, count,
+                  io::kFieldEogm | io::kFieldDynamicMask | io::kFieldAgents | (any_semantic ? io::kFieldSmgm : 0u));
     std::vector<std::vector<std::vector<float>>> preds(scored.size(), std::vector<std::vector<float>>(count));
+    std::vector<std::vector<std::vector<std::uint8_t>>> labels(scored.size(),
+                                                               std::vector<std::vector<std::uint8_t>>(count));
     for (std::size_t si = 0; si < scored.size(); ++si)
       if (scored[si].reader)
-        for (std::size_t i = 0; i < count; ++i) preds[si][i] = scored[si].reader->eogm(first + i);
+        for (std::size_t i = 0; i < count; ++i) {
+          preds[si][i] = scored[si].reader->eogm(first + i);
+          if (scored[si].sem_classes > 0)  // the reader is not thread-safe: read (and reduce) here
+            labels[si][i] =
+                argmaxLabels(scored[si].reader->smgm(first + i).data(), steps, scored[si].sem_classes, cells);
+        }
     std::vector<std::vector<double>> bl_ms(static_cast<std::size_t>(threads), std::vector<double>(scored.size(), 0.0));
     auto work = [&](int t) {
       for (std::size_t i = static_cast<std::size_t>(t); i < count; i += static_cast<std::size_t>(threads)) {
@@ -152,6 +181,12 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
           }
           v.pred_eogm = preds[si][i].data();
           s.acc[static_cast<std::size_t>(t)].add(v);
+          if (s.sem_classes > 0) {
+            const std::uint8_t* smgm = b.smgm.data() + i * static_cast<std::size_t>(frames) * cells;
+            s.sem[static_cast<std::size_t>(t)].add(smgm + static_cast<std::size_t>(obs) * cells,
+                                                   smgm + static_cast<std::size_t>(obs - 1) * cells,
+                                                   labels[si][i].data());
+          }
         }
       }
     };
@@ -219,6 +254,10 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
     m.source = s.source;
     for (std::size_t t = 1; t < s.acc.size(); ++t) s.acc[0].merge(s.acc[t]);
     m.metrics = s.acc[0].summary();
+    if (!s.sem.empty()) {
+      for (std::size_t t = 1; t < s.sem.size(); ++t) s.sem[0].merge(s.sem[t]);
+      m.semantic = s.sem[0].summary();
+    }
     m.latency_ms = s.baseline >= 0 ? s.baseline_ms / static_cast<double>(n) : s.latency_ms;
     in.models.push_back(m);
   }

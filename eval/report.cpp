@@ -116,6 +116,63 @@ std::string htmlEscape(const std::string& s) {
   return o;
 }
 
+namespace {
+
+json orNull(double v) { return v >= 0 ? json(v) : json(nullptr); }
+
+json semanticScoresJson(const SemanticScores& s, const std::vector<std::string>& names) {
+  json j, acc = json::array(), miou = json::array(), iou = json::object(), iou_all = json::object();
+  for (double v : s.accuracy) acc.push_back(orNull(v));
+  for (double v : s.miou) miou.push_back(orNull(v));
+  for (std::size_t c = 1; c < names.size(); ++c) {  // id 0 (unobserved) is never scored
+    json per = json::array();
+    for (double v : s.iou[c]) per.push_back(orNull(v));
+    iou[names[c]] = per;
+    iou_all[names[c]] = orNull(s.iou_all[c]);
+  }
+  j["accuracy"] = acc;
+  j["miou"] = miou;
+  j["iou"] = iou;
+  j["accuracy_all"] = orNull(s.accuracy_all);
+  j["miou_all"] = orNull(s.miou_all);
+  j["iou_all"] = iou_all;
+  return j;
+}
+
+json semanticJson(const SemanticSummary& s) {
+  return {{"variant", s.variant},
+          {"classes", s.classes},
+          {"class_names", s.class_names},
+          {"samples", s.samples},
+          {"scored_cells", "ground-truth SMGM id != 0 (observed), remapped to the model's label variant"},
+          {"model", semanticScoresJson(s.model, s.class_names)},
+          {"persistence", semanticScoresJson(s.persistence, s.class_names)}};
+}
+
+// Accuracy / mIoU at 0.5, 1.0, 1.5 s and over all steps, "—" where undefined.
+std::vector<std::string> semanticCells(const ReportInput& in, const SemanticScores& s) {
+  std::vector<std::string> out;
+  auto pct = [](double v) { return v >= 0 ? f("%.1f", 100 * v) : std::string("—"); };
+  for (const auto* series : {&s.accuracy, &s.miou}) {
+    for (double sec : {0.5, 1.0, 1.5}) {
+      const int k = static_cast<int>(std::lround(sec / in.frame_dt)) - 1;
+      out.push_back(k >= 0 && k < static_cast<int>(series->size()) ? pct((*series)[static_cast<std::size_t>(k)])
+                                                                   : std::string("—"));
+    }
+  }
+  out.push_back(pct(s.accuracy_all));
+  out.push_back(pct(s.miou_all));
+  return out;
+}
+
+bool anySemantic(const ReportInput& in) {
+  for (const auto& m : in.models)
+    if (m.semantic) return true;
+  return false;
+}
+
+}  // namespace
+
 json metricsJson(const ReportInput& in) {
   json j;
   j["provenance"] = in.provenance;
@@ -158,6 +215,7 @@ json metricsJson(const ReportInput& in) {
       op[className(c)] = cj;
     }
     e["object_persistence"] = op;
+    if (m.semantic) e["semantic_forecast"] = semanticJson(*m.semantic);
     models[m.name] = e;
   }
   j["model_order"] = order;
@@ -196,6 +254,20 @@ std::string markdownTable(const ReportInput& in) {
       o << "| " << m.name << " | " << className(c) << " | " << at(0.5) << " | " << at(1.0) << " | " << at(1.5) << " | "
         << f("%.2f", t.rate()) << " (" << t.seen << ") |\n";
     }
+  if (anySemantic(in)) {
+    o << "\n## Semantic forecast (predicted SMGMs against the dataset's, observed cells; %)\n\n"
+      << "| model | labels | forecast | accuracy 0.5 s | 1.0 s | 1.5 s | mIoU 0.5 s | 1.0 s | 1.5 s | accuracy, all "
+         "steps | mIoU, all steps |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    for (const auto& m : in.models) {
+      if (!m.semantic) continue;
+      for (const auto& [label, sc] : {std::pair{"semantic module", &m.semantic->model},
+                                      std::pair{"last observed SMGM held", &m.semantic->persistence}}) {
+        o << "| " << m.name << " | " << m.semantic->variant << " | " << label;
+        for (const auto& c : semanticCells(in, *sc)) o << " | " << c;
+        o << " |\n";
+      }
+    }
+  }
   return o.str();
 }
 
@@ -396,7 +468,24 @@ ReportOutput writeReport(const ReportInput& in, const fs::path& dir) {
       h << "</tr>\n";
     }
     h << "</table>\n<p>Share of moving objects seen by the ground truth that the prediction keeps, all steps "
-         "pooled (objects counted).</p>\n<h2>Per prediction step</h2>\n";
+         "pooled (objects counted).</p>\n";
+    if (anySemantic(in)) {
+      h << "<h2>Semantic forecast</h2>\n<table><tr><th>model</th><th>forecast</th><th>accuracy 0.5 s</th><th>1.0 "
+           "s</th><th>1.5 s</th><th>mIoU 0.5 s</th><th>1.0 s</th><th>1.5 s</th><th>accuracy, all</th><th>mIoU, "
+           "all</th></tr>\n";
+      for (const auto& m : in.models) {
+        if (!m.semantic) continue;
+        for (const auto& [label, sc] : {std::pair{"semantic module", &m.semantic->model},
+                                        std::pair{"last observed SMGM held", &m.semantic->persistence}}) {
+          h << "<tr><td>" << htmlEscape(m.name) << "</td><td>" << label << "</td>";
+          for (const auto& c : semanticCells(in, *sc)) h << "<td>" << c << "</td>";
+          h << "</tr>\n";
+        }
+      }
+      h << "</table>\n<p>Predicted SMGMs (argmax) against the dataset's, in %, on the cells the ground truth "
+           "observes, in the model's label variant; mIoU over the classes that occur.</p>\n";
+    }
+    h << "<h2>Per prediction step</h2>\n";
     for (const auto& cv : curves) h << "<img src=\"" << cv.file << "\" alt=\"" << cv.title << "\">\n";
     if (!figures.empty() || !videos.empty()) h << "<h2>Qualitative cases</h2>\n";
     for (std::size_t i = 0; i < in.cases.size(); ++i) {

@@ -4,12 +4,14 @@
 // Takes plain arrays, so it depends on neither the dataset reader nor the models.
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/config/eval.hpp"
 #include "core/grid_spec.hpp"
 #include "eval/metrics.hpp"
+#include "eval/semantic_metrics.hpp"
 
 namespace ogm::eval {
 
@@ -20,6 +22,8 @@ struct ModelResult {
   std::string source;  ///< checkpoint or prediction file; empty for baselines
   MetricsSummary metrics;
   double latency_ms = -1;  ///< mean prediction time per sample [ms]; < 0 when not measured
+  /// Semantic forecast quality, for predictors that forecast SMGMs (ours, a semantic module).
+  std::optional<SemanticSummary> semantic;
 };
 
 /// One qualitative case: the ground truth over all frames and each model's prediction.

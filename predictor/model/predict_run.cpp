@@ -1,5 +1,6 @@
 #include "predictor/model/predict_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "core/error.hpp"
@@ -21,8 +22,9 @@ PredictResult predictSplit(const PredictOptions& o) {
   io::DatasetReader reader(o.data);
   const std::string data_name = o.data.string();
   checkCompatible(m, lm.meta, reader.attributes(), o.model.string(), data_name);
-  const std::size_t n = reader.size(split);
+  std::size_t n = reader.size(split);
   if (n == 0) throw core::Error(data_name + ": split '" + o.split + "' is missing or empty");
+  if (o.max_samples > 0) n = std::min(n, o.max_samples);
 
   io::PredictionInfo info;
   info.source_data_hash = io::datasetContentHash(o.data);

@@ -13,6 +13,7 @@ struct PredictOptions {
   std::filesystem::path data;   ///< dataset file
   std::filesystem::path out;    ///< prediction file (written atomically)
   std::string split = "test";
+  std::size_t max_samples = 0;  ///< predict only the first N samples of the split (0 = all)
   std::string device = "cpu";
   int threads = 0;  ///< <= 0 = all cores
   nlohmann::json provenance = nlohmann::json::object();

@@ -79,3 +79,17 @@ TEST(Labels, VariantsCollapseCorrectly) {
     EXPECT_EQ(t[static_cast<std::size_t>(id)], remap(static_cast<std::uint8_t>(id), LabelVariant::kSix));
   EXPECT_THROW(variantFromName("3-label"), Error);
 }
+
+TEST(Labels, VariantClassNamesFollowTheRemap) {
+  EXPECT_EQ(variantClassName(LabelVariant::kFull, 4), "pedestrian");
+  EXPECT_EQ(variantClassName(LabelVariant::kFour, remap(2, LabelVariant::kFour)), "vehicle");
+  EXPECT_EQ(variantClassName(LabelVariant::kFour, remap(3, LabelVariant::kFour)), "cyclist");
+  EXPECT_EQ(variantClassName(LabelVariant::kSix, remap(6, LabelVariant::kSix)), "building");
+  EXPECT_EQ(variantClassName(LabelVariant::kSix, remap(8, LabelVariant::kSix)), "road");
+  EXPECT_EQ(variantClassName(LabelVariant::kBinary, remap(9, LabelVariant::kBinary)), "others");
+  for (auto v : {LabelVariant::kFull, LabelVariant::kFour, LabelVariant::kSix, LabelVariant::kBinary}) {
+    EXPECT_EQ(variantClassName(v, 0), "unobserved") << variantName(v);
+    EXPECT_THROW(variantClassName(v, numClasses(v)), Error);
+    EXPECT_THROW(variantClassName(v, -1), Error);
+  }
+}

@@ -20,6 +20,8 @@ inline ogm::core::GridSpec grid(int n = kN) {
 }
 
 // 4 test samples: a car box moving +1 column per frame along row 10..12, walls elsewhere.
+// SMGMs: the car is car (1), the wall row building (6), the free area road (8); rows 0-3
+// are unobserved (0).
 inline ogm::io::SampleBatch batch(int count) {
   ogm::io::SampleBatch b;
   b.count = static_cast<std::size_t>(count);
@@ -52,6 +54,7 @@ inline ogm::io::SampleBatch batch(int count) {
             fre[i] = 0.9f;
           }
           if (car) b.dynamic_mask[(s * 20 + t) * cells + i] = 1;
+          if (r >= 4) b.smgm[(s * 20 + t) * cells + i] = car ? 1 : (r == 4 ? 6 : 8);
         }
       // the agent row matching the box: centre of columns c0..c0+5, rows 10..12
       float* a = b.agents.data() + ((s * 20 + t) * kM) * 8;

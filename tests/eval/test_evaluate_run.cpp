@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <string>
 
 #include "core/error.hpp"
 #include "eval/baselines.hpp"
@@ -98,4 +102,59 @@ TEST(EvaluateRun, NamedQualitativeSamplesAreShownBesideTheAutomaticPicks) {
   EXPECT_TRUE(fs::exists(o.out / "qualitative_3.png"));
   EXPECT_FALSE(fs::exists(o.out / "qualitative_0.png"));
   EXPECT_FALSE(fs::exists(o.out / "qualitative_2.png"));
+}
+
+TEST(EvaluateRun, ScoresTheSemanticForecastOfFilesThatHaveOne) {
+  Fixture fx("test-evaluate-run-semantic");
+  // a file whose SMGM forecast is the ground truth itself (one-hot), eOGMs persistence
+  ogm::io::PredictionInfo info;
+  info.split = "test";
+  info.grid = grid();
+  info.model_type = "ours";
+  info.num_classes = 12;
+  const fs::path f = fx.dir / "oracle.h5";
+  {
+    ogm::io::PredictionWriter w(f, info);
+    const auto b = batch(4);
+    const std::size_t cells = kN * kN, frame = 2 * cells;
+    for (int s = 0; s < 4; ++s) {
+      const auto p = ogm::eval::persistenceBaseline(b.eogm.data() + s * 20 * frame, 5, kN, kN, 15);
+      std::vector<float> sm(15 * 12 * cells, 0.f);
+      for (int k = 0; k < 15; ++k)
+        for (std::size_t i = 0; i < cells; ++i)
+          sm[(static_cast<std::size_t>(k) * 12 + b.smgm[(s * 20 + 5 + k) * cells + i]) * cells + i] = 1.f;
+      w.append(p.data(), sm.data(), 1.f);
+    }
+    w.commit();
+  }
+  ogm::eval::EvaluateOptions o;
+  o.data = fx.data;
+  o.out = fx.dir / "report";
+  o.predictions.push_back({f, "oracle", "pred", "", -1});
+  o.baselines = {"persistence"};
+  const auto r = ogm::eval::evaluateRun(o);
+  ASSERT_TRUE(r.models[0].semantic.has_value());
+  EXPECT_FALSE(r.models[1].semantic.has_value());  // the eOGM baseline forecasts no semantics
+  const auto& s = *r.models[0].semantic;
+  EXPECT_EQ(s.samples, 4u);
+  EXPECT_DOUBLE_EQ(s.model.accuracy_all, 1.0);
+  EXPECT_DOUBLE_EQ(s.model.miou_all, 1.0);
+  // semantic persistence at step 0: the car (3 x 6 cells) has moved one column, so 3 of
+  // its cells are road and 3 road cells car, of the 28 x 32 observed cells
+  EXPECT_DOUBLE_EQ(s.persistence.accuracy[0], (896.0 - 6.0) / 896.0);
+  EXPECT_DOUBLE_EQ(s.persistence.iou[1][0], 15.0 / 21.0);
+  EXPECT_DOUBLE_EQ(s.persistence.iou[8][0], 843.0 / 849.0);
+  EXPECT_DOUBLE_EQ(s.persistence.iou[1][14], 0.0);  // 15 columns on: no overlap left
+  EXPECT_DOUBLE_EQ(s.persistence.miou[0], (1.0 + 15.0 / 21.0 + 843.0 / 849.0) / 3.0);
+  const std::string md = [&] {
+    std::ifstream in(o.out / "table.md");
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  EXPECT_NE(md.find("Semantic forecast"), std::string::npos);
+  EXPECT_NE(md.find("| oracle | full | semantic module | 100.0 |"), std::string::npos) << md;
+  std::ifstream mj(o.out / "metrics.json");
+  const auto j = nlohmann::json::parse(mj);
+  EXPECT_DOUBLE_EQ(j["models"]["oracle"]["semantic_forecast"]["persistence"]["iou"]["car"][0].get<double>(),
+                   15.0 / 21.0);
+  EXPECT_FALSE(j["models"]["persistence"].contains("semantic_forecast"));
 }

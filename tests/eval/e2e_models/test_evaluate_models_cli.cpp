@@ -42,6 +42,13 @@ TEST(EvaluateCli, TinyModelsEndToEnd) {
   }
   EXPECT_EQ(j["models"]["ours"]["kind"], "model");
   EXPECT_GT(j["models"]["ours"]["latency_ms"].get<double>(), 0.0);
+  // ours forecasts SMGMs too: its semantic module is scored against semantic persistence
+  const auto& sf = j["models"]["ours"]["semantic_forecast"];
+  EXPECT_EQ(sf["variant"], "full");
+  EXPECT_EQ(sf["model"]["accuracy"].size(), 15u);
+  EXPECT_EQ(sf["persistence"]["miou"].size(), 15u);
+  EXPECT_GE(sf["model"]["accuracy_all"].get<double>(), 0.0);
+  EXPECT_FALSE(j["models"]["prednet"].contains("semantic_forecast"));
   int figures = 0;
   for (const auto& e : fs::directory_iterator(out))
     figures += e.path().filename().string().rfind("qualitative_", 0) == 0;
@@ -50,6 +57,14 @@ TEST(EvaluateCli, TinyModelsEndToEnd) {
   // no temporary prediction files left beside the report
   for (const auto& e : fs::directory_iterator(out.parent_path()))
     EXPECT_EQ(e.path().filename().string().find("test-evaluate-tiny.predictions"), std::string::npos) << e.path();
+  // --max-samples: only the scored samples are predicted
+  const auto one = fs::path(OGM_BINARY_DIR) / "test-evaluate-tiny-one";
+  r = run("--quiet evaluate --data " + (dir / "data.h5").string() + " --model " + (dir / "prednet.h5").string() +
+          " --max-samples 1 --baselines none --threads 1 --qualitative 0 --out " + one.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream f1(one / "metrics.json");
+  EXPECT_EQ(nlohmann::json::parse(f1)["models"]["prednet"]["samples"], 1);
+  fs::remove_all(one);
   // a checkpoint that does not match the data (0.33 m grid vs 0.5 m): one line, exit 2
   Fixture fx("test-evaluate-tiny-mismatch");
   r = run("evaluate --data " + fx.data.string() + " --model " + (dir / "prednet.h5").string() + " --out " +

@@ -1,0 +1,70 @@
+#pragma once
+// Semantic forecast quality (beyond the paper, which scores eOGMs only): how well a
+// model's semantic module predicts the future SMGMs that ours feeds into R0 (PAPER.md
+// "Method"), against semantic persistence (the last observed SMGM held for every step).
+// Scored on the cells the ground truth observes (SMGM id != 0, the usual ignore index);
+// a prediction of id 0 there is a miss. Ground truth is the dataset's SMGM, remapped to the
+// model's label variant (in a noisy-label dataset that is the noisy SMGM the module was
+// trained to predict).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/grid_spec.hpp"
+#include "core/labels.hpp"
+
+namespace ogm::eval {
+
+/// Accuracy and IoU of one predictor's labels, per predicted step and over all steps.
+struct SemanticScores {
+  std::vector<double> accuracy;  ///< per step: correct / observed cells; -1 when no cell was observed
+  std::vector<double> miou;      ///< per step: mean IoU over the classes 1..K-1 that occur (gt or pred)
+  /// [class][step] IoU = TP / (TP + FP + FN); -1 when the class occurs in neither.
+  std::vector<std::vector<double>> iou;
+  double accuracy_all = -1, miou_all = -1;
+  std::vector<double> iou_all;  ///< [class] over all steps
+};
+
+struct SemanticSummary {
+  std::string variant;  ///< core::variantName of the label variant
+  int classes = 0;      ///< K (id 0 included)
+  int steps = 0;
+  std::size_t samples = 0;
+  std::vector<std::string> class_names;  ///< [K]
+  SemanticScores model;                  ///< the model's argmax labels
+  SemanticScores persistence;            ///< the last observed SMGM, held
+};
+
+/// Argmax over the K class planes of predicted probabilities [steps, K, H, W] -> [steps, H, W]
+/// (ties go to the lower id).
+std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classes, std::size_t cells);
+
+/// Accumulates per-step K x K confusion matrices sample by sample; accumulators of
+/// disjoint sample sets can be merged (one per thread).
+class SemanticAccumulator {
+ public:
+  /// Throws core::Error for an invalid spec or steps < 1.
+  SemanticAccumulator(const core::GridSpec& spec, int steps, core::LabelVariant variant);
+
+  /// One sample. `gt_smgm`: [steps, H, W] dataset SMGM ids (12-class) of the predicted
+  /// frames; `last_observed`: [H, W] dataset ids of the last observed frame (the
+  /// persistence forecast); `pred`: [steps, H, W] the model's ids in the variant's space.
+  /// Throws core::Error for a null array or a predicted id >= K.
+  void add(const std::uint8_t* gt_smgm, const std::uint8_t* last_observed, const std::uint8_t* pred);
+  /// Throws core::Error if spec, steps or variant differ.
+  void merge(const SemanticAccumulator& other);
+  SemanticSummary summary() const;
+
+  std::size_t samples() const { return samples_; }
+
+ private:
+  core::GridSpec spec_;
+  int steps_, k_;
+  core::LabelVariant variant_;
+  std::size_t samples_ = 0;
+  // [step][gt * K + pred] cell counts, of the model and of persistence
+  std::vector<std::vector<std::uint64_t>> conf_, conf_persist_;
+};
+
+}  // namespace ogm::eval
