@@ -7,6 +7,7 @@
 #include "apps/command.hpp"
 #include "core/error.hpp"
 #include "io/atomic.hpp"
+#include "io/grid_builder_yaml.hpp"
 #include "pipeline/noise_calibration.hpp"
 #include "pipeline/provenance.hpp"
 
@@ -16,7 +17,7 @@ namespace {
 struct Args {
   pipeline::NoiseCalibrationOptions opts;
   std::vector<std::string> dirs;
-  std::string out, json;
+  std::string out, json, confusion;
 };
 
 const bool registered = registerCommand(
@@ -41,6 +42,10 @@ const bool registered = registerCommand(
            ->check(CLI::NonNegativeNumber);
        sub.add_option("--seed", o.base.seed, "Seed of the noise model (mixed with frame and point index)")
            ->capture_default_str();
+       sub.add_option("--confusion", a->confusion,
+                      "Grid YAML whose smgm.noise.confusion is the error structure to scale (off-diagonal part; "
+                      "default: uniform flips to the other ids)")
+           ->check(CLI::ExistingFile);
        sub.add_option("--frames", o.frames_per_dir, "Use the first N frames of each folder (0 = all)")
            ->capture_default_str();
        sub.add_option("--out", a->out, "Grid YAML to write (smgm.noise calibrated, other settings default)")
@@ -48,6 +53,11 @@ const bool registered = registerCommand(
        sub.add_option("--json", a->json, "Also write the calibration record (JSON) here");
        return [a] {
          for (const auto& d : a->dirs) a->opts.kitti_dirs.emplace_back(d);
+         if (!a->confusion.empty()) {
+           a->opts.base.confusion = io::loadGridBuilderConfig(a->confusion).noise.confusion;
+           if (a->opts.base.confusion.empty())
+             throw core::Error(a->confusion + ": --confusion names a grid YAML without smgm.noise.confusion");
+         }
          const pipeline::NoiseCalibrationResult r = pipeline::calibrateNoise(a->opts);
          char comment[512];
          std::snprintf(comment, sizeof comment,
@@ -72,10 +82,11 @@ const bool registered = registerCommand(
            write(a->json, j.dump(2) + "\n");
          }
          std::printf(
-             "%s: flip_probability %.6f, boundary_probability %.3f -> per-point mIoU %.4f (target %.4f; "
+             "%s: %s %.6f, boundary_probability %.3f -> per-point mIoU %.4f (target %.4f; "
              "%zu sweeps, boundary errors alone %.4f)\n",
-             a->out.c_str(), r.noise.flip_probability, r.noise.boundary_probability, r.achieved_miou,
-             a->opts.target_miou, r.frames, r.clean_miou);
+             a->out.c_str(), r.noise.confusion.empty() ? "flip_probability" : "confusion strength",
+             r.noise.confusion.empty() ? r.noise.flip_probability : r.strength, r.noise.boundary_probability,
+             r.achieved_miou, a->opts.target_miou, r.frames, r.clean_miou);
          return 0;
        };
      }});

@@ -15,6 +15,7 @@ nlohmann::json NoiseCalibrationResult::toJson() const {
   j["clean_miou"] = clean_miou;
   j["frames"] = frames;
   j["points"] = points;
+  j["strength"] = strength;
   j["flip_probability"] = noise.flip_probability;
   j["boundary_probability"] = noise.boundary_probability;
   j["boundary_radius"] = noise.boundary_radius;
@@ -48,6 +49,15 @@ NoiseCalibrationResult calibrateNoise(const NoiseCalibrationOptions& o) {
   }
   r.clean_miou = grid::segmentationMiou(clouds, zero);
   r.noise = grid::calibrateNoise(clouds, o.base, o.target_miou, &r.achieved_miou);
+  r.strength = r.noise.flip_probability;
+  // a blend: c_tt = (1 - s) + s b_tt, so s = (1 - c_tt) / (1 - b_tt) on a row the base moves
+  for (int t = 0; t < core::kNumSmgmClasses && !o.base.confusion.empty(); ++t) {
+    const auto k = static_cast<std::size_t>(t * core::kNumSmgmClasses + t);
+    if (o.base.confusion[k] < 1.0) {
+      r.strength = (1.0 - r.noise.confusion[k]) / (1.0 - o.base.confusion[k]);
+      break;
+    }
+  }
   return r;
 }
 

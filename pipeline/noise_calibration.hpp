@@ -23,6 +23,8 @@ struct NoiseCalibrationResult {
   core::SegmentationNoiseConfig noise;  ///< calibrated (enabled)
   double achieved_miou = 0;             ///< on the calibration sweeps
   double clean_miou = 0;                ///< with the base model at strength 0 (boundary errors only)
+  /// Calibrated strength s: flip_probability, or the blend (1 - s) I + s C of a base matrix.
+  double strength = 0;
   std::size_t frames = 0, points = 0;
   nlohmann::json toJson() const;
 };

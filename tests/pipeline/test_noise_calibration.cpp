@@ -77,6 +77,34 @@ TEST(NoiseCalibration, ConfusionMatrixRoundTrips) {
   fs::remove_all(d);
 }
 
+// The segmenter-like error structure the experiment uses (assets/noise): calibration
+// scales its off-diagonal part, reports the strength, and never produces ego or "no point".
+TEST(NoiseCalibration, ScalesTheShippedSegmenterConfusion) {
+  const core::GridBuilderConfig asset =
+      io::loadGridBuilderConfig(fs::path(OGM_SOURCE_DIR) / "assets/noise/segmenter-confusion.yaml");
+  ASSERT_EQ(asset.noise.confusion.size(), 144u);
+  const fs::path d = tempDir("structured");
+  pipeline::NoiseCalibrationOptions o;
+  o.kitti_dirs = {writeSweeps(d, 2)};
+  o.target_miou = 0.7;
+  o.base = asset.noise;
+  const pipeline::NoiseCalibrationResult r = pipeline::calibrateNoise(o);
+  EXPECT_NEAR(r.achieved_miou, 0.7, 0.01);
+  EXPECT_GT(r.strength, 0.0);
+  EXPECT_LT(r.strength, 1.0);
+  const auto& c = r.noise.confusion;
+  constexpr int kEgo = 10;
+  for (int t = 0; t < 12; ++t) {
+    EXPECT_EQ(c[static_cast<std::size_t>(t * 12)], t == 0 ? 1.0 : 0.0) << t;            // never "no point"
+    EXPECT_EQ(c[static_cast<std::size_t>(t * 12 + kEgo)], t == kEgo ? 1.0 : 0.0) << t;  // never ego
+  }
+  // a car point stays a car with 1 - s, and is otherwise reported as the asset's car row says
+  EXPECT_NEAR(c[1 * 12 + 1], 1.0 - r.strength, 1e-12);
+  EXPECT_NEAR(c[1 * 12 + 2], r.strength * asset.noise.confusion[1 * 12 + 2], 1e-12);
+  EXPECT_EQ(r.toJson()["strength"], r.strength);
+  fs::remove_all(d);
+}
+
 TEST(NoiseCalibration, RefusesFoldersWithoutLabelsAndNoInput) {
   pipeline::NoiseCalibrationOptions o;
   EXPECT_THROW(pipeline::calibrateNoise(o), core::Error);

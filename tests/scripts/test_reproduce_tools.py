@@ -169,6 +169,47 @@ class SmgmProbe(unittest.TestCase):
         self.assertEqual(sorted(os.listdir(self.tmp.name)), ["noisy.h5"])
 
 
+class SmgmQuality(unittest.TestCase):
+    def test_cell_accuracy_and_iou_against_the_true_labels(self):
+        with tempfile.TemporaryDirectory() as d:
+            t, n, out = (os.path.join(d, x) for x in ("true.h5", "noisy.h5", "q.json"))
+            write_dataset(t, [straight(T)] * 2, smgm_seed=1)
+            write_dataset(n, [straight(T)] * 2, smgm_seed=1)
+            with h5py.File(t, "r+") as ft, h5py.File(n, "r+") as fn:
+                for split in ("train", "val", "test"):
+                    sm = np.full(ft[split]["smgm"].shape, 8, np.uint8)  # road everywhere ...
+                    sm[..., 0, :] = 0  # ... but an unobserved first row
+                    sm[..., 1, :2] = 1  # and two car cells per row 1
+                    ft[split]["smgm"][...] = sm
+                    noisy = sm.copy()
+                    noisy[..., 1, 0] = 4  # one car cell reported pedestrian
+                    noisy[..., 0, 0] = 4  # an unobserved cell: not scored
+                    fn[split]["smgm"][...] = noisy
+            subprocess.run([TOOL, "smgm-quality", t, n, out], check=True, capture_output=True)
+            q = read_json(out)
+            frames = 6 * T  # 2 + 2 + 2 windows of T frames
+            self.assertEqual(q["observed_cells"], frames * (N - 1) * N)
+            self.assertAlmostEqual(q["accuracy"], 1 - 1 / ((N - 1) * N))
+            self.assertAlmostEqual(q["classes"]["car"]["iou"], 0.5)
+            self.assertAlmostEqual(q["classes"]["pedestrian"]["iou"], 0.0)
+            self.assertAlmostEqual(q["classes"]["road"]["iou"], 1.0)
+            self.assertAlmostEqual(q["classes"]["car"]["true_share"], 2 / ((N - 1) * N))
+            # the mean over the classes in the truth (car, road): pedestrian's false alarm
+            # costs car an FN, and is not a class of its own
+            self.assertAlmostEqual(q["miou_present"], 0.75)
+
+    def test_files_of_different_runs_are_refused(self):
+        with tempfile.TemporaryDirectory() as d:
+            t, n = os.path.join(d, "t.h5"), os.path.join(d, "n.h5")
+            write_dataset(t, [straight(T)])
+            write_dataset(n, [straight(T)], eogm_shift=0.1)
+            r = subprocess.run([TOOL, "smgm-quality", t, n, os.path.join(d, "q.json")], capture_output=True,
+                               text=True)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("eOGMs", r.stderr)
+            self.assertFalse(os.path.exists(os.path.join(d, "q.json")))
+
+
 class HeaderHash(unittest.TestCase):
     def test_reads_the_training_data_hash_of_a_checkpoint_header(self):
         with tempfile.TemporaryDirectory() as d:

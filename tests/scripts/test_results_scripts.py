@@ -93,6 +93,50 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("| 9/29 (", row)
         self.assertIn("| 14/34 (", row)
 
+    def test_semantic_forecast_against_semantic_persistence(self):
+        doc = fixture()
+        self.assertIn("no semantic forecast", self.rt.block_semantic(doc, "test"))
+        names = ["unobserved", "car", "other_vehicle", "bicyclist", "pedestrian", "traffic_object", "building",
+                 "vegetation", "road", "undrivable", "ego", "others"]
+
+        def scores(base):
+            return {"accuracy": [base + 0.01 * i for i in range(15)], "miou": [base / 2] * 15,
+                    "accuracy_all": base, "miou_all": base / 2,
+                    "iou_all": {c: (None if c == "ego" else base / 3) for c in names[1:]}}
+        doc["evaluations"][0]["models"]["ours"]["semantic_forecast"] = {
+            "variant": "full", "class_names": names, "samples": 4, "model": scores(0.9), "persistence": scores(0.6)}
+        t = self.rt.block_semantic(doc, "test").splitlines()
+        self.assertIn("IoU pedestrian", t[2])
+        self.assertNotIn("IoU road", t[2])  # only the moving classes
+        module = next(line for line in t if "semantic module" in line)
+        held = next(line for line in t if "last observed SMGM held" in line)
+        # accuracy at 0.5 s is step index 4: 0.9 + 0.04 -> 94.0 %; 1.5 s index 14 -> 104.0
+        self.assertTrue(module.startswith("| " + self.rt.name("ours") + " | full | semantic module | 94.0 | 99.0 |"))
+        self.assertIn("| 45.0 | 45.0 | 45.0 | 90.0 | 45.0 | 30.0 |", module)
+        self.assertIn("| 64.0 | 69.0 | 74.0 |", held)
+
+    def test_smgm_quality_rows_per_noise_model(self):
+        doc = fixture()
+        self.assertIn("not run yet", self.rt.block_smgm_quality(doc, ""))
+        doc["noise"] = dict(doc["noise"], errors="grouped confusion", strength=0.1765)
+        doc["noise_uniform"] = dict(doc["noise"], errors="uniform flips", strength=0.0747)
+
+        def quality(acc, ego_share):
+            return {"true": "true.h5", "observed_cells": 123456, "accuracy": acc, "miou_present": acc - 0.2,
+                    "classes": {"car": {"iou": 0.99, "true_share": 0.05, "noisy_share": 0.05},
+                                "ego_vehicle": {"iou": 0.1, "true_share": 0.015, "noisy_share": ego_share},
+                                "pedestrian": {"iou": None, "true_share": 0.0, "noisy_share": 0.05}}}
+        doc["smgm_quality"] = {"noisy": quality(0.95, 0.015), "uniform": quality(0.51, 0.125)}
+        t = self.rt.block_smgm_quality(doc, "")
+        grouped = next(line for line in t.splitlines() if line.startswith("| grouped confusion"))
+        uniform = next(line for line in t.splitlines() if line.startswith("| uniform flips"))
+        self.assertIn("| 59.5 % | 95.0 % | 75.0 % | 99.0 | – |", grouped)
+        self.assertIn("| 12.5 % / 5.0 % (1.5 % / 0.0 %) |", uniform)
+        self.assertIn("123,456 observed cells", t)
+        n = self.rt.block_noise(doc, "")
+        self.assertIn("| grouped confusion (the experiment's) | 0.5950 | 0.5951 | 0.9000 | 0.1765 |", n)
+        self.assertIn("| uniform flips (comparison only) |", n)
+
     def test_per_step_rows_with_stderr_and_the_papers_curve(self):
         doc = fixture()
         doc["evaluations"][0]["curves"] = {"mse": "docs/results/test/mse.png"}
