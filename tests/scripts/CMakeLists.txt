@@ -18,8 +18,18 @@ add_test(NAME shipped_models_verify COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(shipped_models_verify PROPERTIES LABELS unit TIMEOUT 300
                      ENVIRONMENT "OGMSIM=$<TARGET_FILE:ogmsim>")
-# scripts/reproduce's dataset helpers (scripts/reproduce-tools) on small HDF5 fixtures.
+# scripts/reproduce's dataset helpers (scripts/reproduce-tools) on small HDF5 fixtures. They
+# need h5py and numpy (Debian's python3-h5py, python3-numpy from scripts/setup): use the first
+# interpreter that has them (a python3 earlier on PATH, e.g. pyenv's, may not).
+set(OGM_PYTHON_H5 ${Python3_EXECUTABLE})
+foreach(py ${Python3_EXECUTABLE} /usr/bin/python3)
+  execute_process(COMMAND ${py} -c "import h5py, numpy" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+  if(rc EQUAL 0)
+    set(OGM_PYTHON_H5 ${py})
+    break()
+  endif()
+endforeach()
 add_test(NAME reproduce_tools_unit
-         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_reproduce_tools
+         COMMAND ${OGM_PYTHON_H5} -m unittest -v test_reproduce_tools
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(reproduce_tools_unit PROPERTIES LABELS unit TIMEOUT 120)
