@@ -165,10 +165,20 @@ std::vector<std::string> semanticCells(const ReportInput& in, const SemanticScor
   return out;
 }
 
-bool anySemantic(const ReportInput& in) {
-  for (const auto& m : in.models)
-    if (m.semantic) return true;
-  return false;
+// One row per model with a semantic forecast and forecast kind: the module, then persistence.
+struct SemanticRow {
+  std::string model, variant, forecast;
+  std::vector<std::string> cells;
+};
+std::vector<SemanticRow> semanticRows(const ReportInput& in) {
+  std::vector<SemanticRow> rows;
+  for (const auto& m : in.models) {
+    if (!m.semantic) continue;
+    rows.push_back({m.name, m.semantic->variant, "semantic module", semanticCells(in, m.semantic->model)});
+    rows.push_back(
+        {m.name, m.semantic->variant, "last observed SMGM held", semanticCells(in, m.semantic->persistence)});
+  }
+  return rows;
 }
 
 }  // namespace
@@ -254,18 +264,14 @@ std::string markdownTable(const ReportInput& in) {
       o << "| " << m.name << " | " << className(c) << " | " << at(0.5) << " | " << at(1.0) << " | " << at(1.5) << " | "
         << f("%.2f", t.rate()) << " (" << t.seen << ") |\n";
     }
-  if (anySemantic(in)) {
+  if (const auto rows = semanticRows(in); !rows.empty()) {
     o << "\n## Semantic forecast (predicted SMGMs against the dataset's, observed cells; %)\n\n"
       << "| model | labels | forecast | accuracy 0.5 s | 1.0 s | 1.5 s | mIoU 0.5 s | 1.0 s | 1.5 s | accuracy, all "
          "steps | mIoU, all steps |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
-    for (const auto& m : in.models) {
-      if (!m.semantic) continue;
-      for (const auto& [label, sc] : {std::pair{"semantic module", &m.semantic->model},
-                                      std::pair{"last observed SMGM held", &m.semantic->persistence}}) {
-        o << "| " << m.name << " | " << m.semantic->variant << " | " << label;
-        for (const auto& c : semanticCells(in, *sc)) o << " | " << c;
-        o << " |\n";
-      }
+    for (const auto& r : rows) {
+      o << "| " << r.model << " | " << r.variant << " | " << r.forecast;
+      for (const auto& c : r.cells) o << " | " << c;
+      o << " |\n";
     }
   }
   return o.str();
@@ -469,18 +475,14 @@ ReportOutput writeReport(const ReportInput& in, const fs::path& dir) {
     }
     h << "</table>\n<p>Share of moving objects seen by the ground truth that the prediction keeps, all steps "
          "pooled (objects counted).</p>\n";
-    if (anySemantic(in)) {
+    if (const auto rows = semanticRows(in); !rows.empty()) {
       h << "<h2>Semantic forecast</h2>\n<table><tr><th>model</th><th>forecast</th><th>accuracy 0.5 s</th><th>1.0 "
            "s</th><th>1.5 s</th><th>mIoU 0.5 s</th><th>1.0 s</th><th>1.5 s</th><th>accuracy, all</th><th>mIoU, "
            "all</th></tr>\n";
-      for (const auto& m : in.models) {
-        if (!m.semantic) continue;
-        for (const auto& [label, sc] : {std::pair{"semantic module", &m.semantic->model},
-                                        std::pair{"last observed SMGM held", &m.semantic->persistence}}) {
-          h << "<tr><td>" << htmlEscape(m.name) << "</td><td>" << label << "</td>";
-          for (const auto& c : semanticCells(in, *sc)) h << "<td>" << c << "</td>";
-          h << "</tr>\n";
-        }
+      for (const auto& r : rows) {
+        h << "<tr><td>" << htmlEscape(r.model) << "</td><td>" << r.forecast << "</td>";
+        for (const auto& c : r.cells) h << "<td>" << c << "</td>";
+        h << "</tr>\n";
       }
       h << "</table>\n<p>Predicted SMGMs (argmax) against the dataset's, in %, on the cells the ground truth "
            "observes, in the model's label variant; mIoU over the classes that occur.</p>\n";
