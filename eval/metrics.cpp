@@ -83,6 +83,7 @@ ImageSimilarity imageSimilarity(const float* p_gt, const float* p_pred, int rows
   };
   for (int c = 0; c < 3; ++c) {
     const auto uc = static_cast<std::uint8_t>(c);
+    out.missing_in_pred[c] = count_gt[c] > 0 && count_pred[c] == 0;
     if (count_gt[c] == 0 || count_pred[c] == 0) {
       out.gt_to_pred[c] = missing;
       out.pred_to_gt[c] = missing;
@@ -120,6 +121,12 @@ ImageSimilarity imageSimilarityBruteForce(const float* p_gt, const float* p_pred
   };
   ImageSimilarity out;
   for (int c = 0; c < 3; ++c) {
+    bool gt_has = false, pred_has = false;
+    for (int j = 0; j < n; ++j) {
+      gt_has |= isClass(p_gt[j], cfg) == c;
+      pred_has |= isClass(p_pred[j], cfg) == c;
+    }
+    out.missing_in_pred[c] = gt_has && !pred_has;
     out.gt_to_pred[c] = dir(p_gt, p_pred, c);
     out.pred_to_gt[c] = dir(p_pred, p_gt, c);
     out.total += out.gt_to_pred[c] + out.pred_to_gt[c];
@@ -209,8 +216,10 @@ void MetricsAccumulator::add(const SampleView& s) {
     dyn_cell_[ks].sum += de;
     dyn_cell_[ks].sum_sq += de2;
     dyn_cell_[ks].n += cells;
-    const double is = imageSimilarity(p_gt_.data(), p_pred_.data(), rows, cols, cfg_).total;
+    const ImageSimilarity sim = imageSimilarity(p_gt_.data(), p_pred_.data(), rows, cols, cfg_);
+    const double is = sim.total;
     is_step_[ks].add(is);
+    for (std::size_t c = 0; c < 3; ++c) is_missing_[c] += sim.missing_in_pred[c];
     mse_sum += mse;
     is_sum += is;
     dyn_sum += dyn;
@@ -282,6 +291,7 @@ void MetricsAccumulator::merge(const MetricsAccumulator& o) {
   }
   mse_all_.add(o.mse_all_);
   is_all_.add(o.is_all_);
+  for (std::size_t c = 0; c < 3; ++c) is_missing_[c] += o.is_missing_[c];
   dyn_all_.add(o.dyn_all_);
   samples_ += o.samples_;
 }
@@ -306,6 +316,9 @@ MetricsSummary MetricsAccumulator::summary() const {
   s.mse.cellwise = mse_cells.stat();
   s.dynamic_mse.cellwise = dyn_cells.stat();
   s.persistence = pers_;
+  const double frames = static_cast<double>(samples_) * static_cast<double>(steps_);
+  for (std::size_t c = 0; c < 3; ++c)
+    s.is_missing_in_pred[c] = samples_ ? static_cast<double>(is_missing_[c]) / frames : 0.0;
   return s;
 }
 

@@ -17,11 +17,17 @@ namespace ogm::eval {
 /// out [2, H, W] (m(O) plane, then m(E) plane); writes `cells` values to `out`.
 void pignistic(const float* eogm, std::size_t cells, float* out);
 
+/// Names of the IS classes 0, 1, 2.
+inline constexpr std::array<const char*, 3> kIsClassNames{"occupied", "unknown", "free"};
+
 /// Image similarity of one frame, split by class (0 occupied, 1 unknown, 2 free).
 struct ImageSimilarity {
   double total = 0;                    ///< sum over classes and both directions (lower is better)
   std::array<double, 3> gt_to_pred{};  ///< d(gt -> pred, c) [cells]
   std::array<double, 3> pred_to_gt{};  ///< d(pred -> gt, c) [cells]
+  /// The ground truth has class c and the prediction none: both directions of c then
+  /// cost H + W, so one such frame adds 2 (H + W) to IS however close the p(O) values are.
+  std::array<bool, 3> missing_in_pred{};
 };
 
 /// IS of one frame (PAPER.md, after Birk & Carpin): p(O) -> occupied (p >= 0.85),
@@ -85,8 +91,12 @@ struct Persistence {
 struct MetricsSummary {
   std::size_t samples = 0;
   int steps = 0;
-  CellMetric mse;          ///< MSE of p(O)
-  Metric is;               ///< image similarity
+  CellMetric mse;  ///< MSE of p(O)
+  Metric is;       ///< image similarity
+  /// Per IS class (occupied, unknown, free): share of the scored frames (samples x steps)
+  /// where the ground truth has the class and the prediction has none. It tells a
+  /// prediction that never reaches p(O) >= 0.85 (a hedged one) from a misplaced one.
+  std::array<double, 3> is_missing_in_pred{};
   CellMetric dynamic_mse;  ///< MSE of p(O) x ground-truth dynamic mask
   /// [agent class][step]
   std::array<std::vector<Persistence>, core::kNumAgentClasses> persistence;
@@ -132,6 +142,7 @@ class MetricsAccumulator {
   // over samples: per step and of the per-sample step mean
   std::vector<Moments> mse_step_, is_step_, dyn_step_;
   Moments mse_all_, is_all_, dyn_all_;
+  std::array<std::size_t, 3> is_missing_{};  // frames where the prediction lacks a gt class
   // over cells (squared errors): per step
   std::vector<Moments> mse_cell_, dyn_cell_;
   std::array<std::vector<Persistence>, core::kNumAgentClasses> pers_;

@@ -25,6 +25,12 @@ std::string f(const char* fmt, double v) {
   return buf;
 }
 
+// "occupied / unknown / free" shares (%) of predicted frames lacking a ground-truth IS class
+std::string isMissingCell(const MetricsSummary& s) {
+  const auto& v = s.is_missing_in_pred;
+  return f("%.1f", 100 * v[0]) + " / " + f("%.1f", 100 * v[1]) + " / " + f("%.1f", 100 * v[2]);
+}
+
 json statJson(const Metric& m) {
   json j;
   j["mean"] = m.overall.mean;
@@ -207,6 +213,9 @@ json metricsJson(const ReportInput& in) {
     e["mse"] = cellJson(m.metrics.mse);
     e["is"] = statJson(m.metrics.is);
     e["dynamic_mse"] = cellJson(m.metrics.dynamic_mse);
+    json miss = json::object();
+    for (std::size_t c = 0; c < 3; ++c) miss[kIsClassNames[c]] = m.metrics.is_missing_in_pred[c];
+    e["is_missing_in_pred"] = miss;
     json op = json::object();
     for (int c = 0; c < core::kNumAgentClasses; ++c) {
       json cj, seen = json::array(), held = json::array(), rate = json::array(), se = json::array();
@@ -249,7 +258,12 @@ std::string markdownTable(const ReportInput& in) {
   o << "\nMean over " << n
     << " test samples × predicted frames. ± is the standard error over samples; \"cell ±\" is the cell-wise "
        "standard error the paper reports (over samples × frames × cells). Lower is better for all three.\n\n";
-  o << "## Object persistence (share of moving objects the ground truth sees that the prediction keeps)\n\n";
+  o << "## IS: predicted frames lacking a class the ground truth has (%)\n\n"
+    << "Each such frame adds 2 (H + W) to its IS: a prediction that hedges (never reaches the occupied "
+       "threshold) scores a high IS even where its MSE is low.\n\n"
+    << "| model | occupied / unknown / free |\n| --- | --- |\n";
+  for (const auto& m : in.models) o << "| " << m.name << " | " << isMissingCell(m.metrics) << " |\n";
+  o << "\n## Object persistence (share of moving objects the ground truth sees that the prediction keeps)\n\n";
   o << "| model | class | 0.5 s | 1.0 s | 1.5 s | all steps (seen) |\n| --- | --- | --- | --- | --- | --- |\n";
   for (const auto& m : in.models)
     for (int c = 0; c < core::kNumAgentClasses; ++c) {
@@ -449,16 +463,17 @@ ReportOutput writeReport(const ReportInput& in, const fs::path& dir) {
       << " predicted frames at " << f("%.2f", in.frame_dt) << " s, grid " << htmlEscape(in.spec.str())
       << ". Files: <a href=\"metrics.json\">metrics.json</a>, <a href=\"table.md\">table.md</a>, "
          "<a href=\"per_step.csv\">per_step.csv</a>.</p>\n";
-    h << "<h2>Metrics</h2>\n<table><tr><th>model</th><th>kind</th><th>MSE ×10⁻²</th><th>IS</th><th>dynamic MSE "
-         "×10⁻³</th><th>latency [ms]</th></tr>\n";
+    h << "<h2>Metrics</h2>\n<table><tr><th>model</th><th>kind</th><th>MSE ×10⁻²</th><th>IS</th><th>IS: frames lacking "
+         "occupied / unknown / free [%]</th><th>dynamic MSE ×10⁻³</th><th>latency [ms]</th></tr>\n";
     for (const auto& m : in.models) {
       const auto& s = m.metrics;
       h << "<tr><td>" << htmlEscape(m.name) << "</td><td>" << htmlEscape(m.kind) << "</td><td>"
         << f("%.3f", 100 * s.mse.overall.mean) << " ± " << f("%.3f", 100 * s.mse.overall.sem) << " (cell ± "
         << f("%.4f", 100 * s.mse.cellwise.sem) << ")</td><td>" << f("%.2f", s.is.overall.mean) << " ± "
-        << f("%.2f", s.is.overall.sem) << "</td><td>" << f("%.3f", 1000 * s.dynamic_mse.overall.mean) << " ± "
-        << f("%.3f", 1000 * s.dynamic_mse.overall.sem) << " (cell ± " << f("%.4f", 1000 * s.dynamic_mse.cellwise.sem)
-        << ")</td><td>" << (m.latency_ms >= 0 ? f("%.1f", m.latency_ms) : std::string("—")) << "</td></tr>\n";
+        << f("%.2f", s.is.overall.sem) << "</td><td>" << isMissingCell(s) << "</td><td>"
+        << f("%.3f", 1000 * s.dynamic_mse.overall.mean) << " ± " << f("%.3f", 1000 * s.dynamic_mse.overall.sem)
+        << " (cell ± " << f("%.4f", 1000 * s.dynamic_mse.cellwise.sem) << ")</td><td>"
+        << (m.latency_ms >= 0 ? f("%.1f", m.latency_ms) : std::string("—")) << "</td></tr>\n";
     }
     h << "</table>\n<p>± standard error over samples; cell ± the cell-wise standard error the paper reports.</p>\n";
     h << "<h2>Object persistence</h2>\n<table><tr><th>model</th>";

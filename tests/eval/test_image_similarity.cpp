@@ -30,6 +30,8 @@ TEST(ImageSimilarity, MissingClassCostsHPlusWEachDirection) {
   EXPECT_DOUBLE_EQ(is.gt_to_pred[0], 5.0);
   EXPECT_DOUBLE_EQ(is.pred_to_gt[0], 5.0);
   EXPECT_DOUBLE_EQ(is.total, 20.0);
+  // absent from both maps is not "missing in the prediction"
+  EXPECT_FALSE(is.missing_in_pred[0] || is.missing_in_pred[1] || is.missing_in_pred[2]);
   // One occupied cell in the prediction only: occupied still missing from gt -> 10; the
   // gt free cell under it is 1 cell from the nearest predicted free cell -> 1/6.
   pred[4] = 0.95f;
@@ -48,6 +50,11 @@ TEST(ImageSimilarity, ThresholdsAreInclusiveAsDefined) {
   EXPECT_DOUBLE_EQ(is.total, 0.0);
   const std::vector<float> c = {0.849f, 0.20f, 0.199f};  // occupied now missing from c
   EXPECT_DOUBLE_EQ(imageSimilarity(a.data(), c.data(), 1, 3).gt_to_pred[0], 4.0);
+  const auto hedged = imageSimilarity(a.data(), c.data(), 1, 3);
+  EXPECT_TRUE(hedged.missing_in_pred[0]);
+  EXPECT_FALSE(hedged.missing_in_pred[1]);
+  EXPECT_FALSE(hedged.missing_in_pred[2]);
+  EXPECT_FALSE(imageSimilarity(c.data(), a.data(), 1, 3).missing_in_pred[0]);  // pred has more, gt lacks
 }
 
 TEST(ImageSimilarity, IdenticalMapsWithAllClassesScoreZero) {
@@ -70,6 +77,7 @@ TEST(ImageSimilarity, DistanceTransformMatchesBruteForce) {
     for (int c = 0; c < 3; ++c) {
       EXPECT_NEAR(fast.gt_to_pred[c], ref.gt_to_pred[c], 1e-9) << trial << " class " << c;
       EXPECT_NEAR(fast.pred_to_gt[c], ref.pred_to_gt[c], 1e-9) << trial << " class " << c;
+      EXPECT_EQ(fast.missing_in_pred[c], ref.missing_in_pred[c]) << trial << " class " << c;
     }
     EXPECT_NEAR(fast.total, ref.total, 1e-9);
   }

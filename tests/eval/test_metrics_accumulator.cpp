@@ -67,6 +67,9 @@ TEST(MetricsAccumulator, MseDynamicMseAndCellwiseStderr) {
   // IS (H + W = 4): occupied and free missing from the prediction -> 2 x 8; unknown:
   // gt -> pred 0, pred -> gt (1 + 1 + 0 + 0) / 4.
   EXPECT_DOUBLE_EQ(m.is.overall.mean, 16.5);
+  EXPECT_DOUBLE_EQ(m.is_missing_in_pred[0], 1.0);  // the one frame lacks occupied and free
+  EXPECT_DOUBLE_EQ(m.is_missing_in_pred[1], 0.0);
+  EXPECT_DOUBLE_EQ(m.is_missing_in_pred[2], 1.0);
 }
 
 TEST(MetricsAccumulator, StderrOverSamplesAndMerge) {
@@ -93,6 +96,10 @@ TEST(MetricsAccumulator, StderrOverSamplesAndMerge) {
   EXPECT_DOUBLE_EQ(m.mse.per_step[1].mean, 0.25);
   EXPECT_DOUBLE_EQ(m.mse.per_step[1].sem, 0.0);
   EXPECT_EQ(m.dynamic_mse.overall.mean, 0.0);
+  // occupied frames: gt2's two; the prediction has occupied in neither (pred1's step 2
+  // does, where gt1 has none) -> 2 of 4 frames lack it; merged counts add up
+  EXPECT_DOUBLE_EQ(m.is_missing_in_pred[0], 0.5);
+  EXPECT_DOUBLE_EQ(m.is_missing_in_pred[1], 0.25);  // gt1 step 2 unknown, pred1 there occupied
   MetricsAccumulator other(spec(2, 1.0), 2);
   EXPECT_THROW(a.merge(other), ogm::core::Error);
 }

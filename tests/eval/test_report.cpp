@@ -86,9 +86,14 @@ TEST(Report, WritesEveryFile) {
   EXPECT_EQ(p["object_persistence"]["pedestrian"]["seen"].size(), 15u);
   EXPECT_DOUBLE_EQ(p["latency_ms"].get<double>(), 0.5);
   EXPECT_NEAR(p["mse"]["mean"].get<double>(), in.models[0].metrics.mse.overall.mean, 1e-12);
+  for (std::size_t c = 0; c < 3; ++c)
+    EXPECT_DOUBLE_EQ(p["is_missing_in_pred"][ogm::eval::kIsClassNames[c]].get<double>(),
+                     in.models[0].metrics.is_missing_in_pred[c]);
   const std::string table = slurp(dir / "table.md");
   EXPECT_NE(table.find("| model | MSE ×10⁻² | IS | dynamic MSE ×10⁻³ |"), std::string::npos) << table;
   EXPECT_NE(table.find("| constant_velocity |"), std::string::npos);
+  EXPECT_NE(table.find("## IS: predicted frames lacking a class the ground truth has"), std::string::npos);
+  EXPECT_NE(table.find("| persistence | 0.0 / 0.0 / 0.0 |"), std::string::npos) << table;
   const std::string csv = slurp(dir / "per_step.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 15);
   EXPECT_NE(csv.find("persistence,15,1.50,"), std::string::npos);
