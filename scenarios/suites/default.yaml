@@ -20,6 +20,9 @@ models:
   # The results run's PredNet (assets/models/prednet.h5, docs/MODELS.md: cpu.yaml, its
   # full budget of 10,000 + 2,500 sequence passes), the first shipped checkpoint.
   prednet: ../../assets/models/prednet.h5
+  # The results run's Double-Prong (assets/models/double-prong.h5, docs/MODELS.md: cpu.yaml,
+  # 10,000 + 2,500 sequence passes), the second shipped checkpoint.
+  double_prong: ../../assets/models/double-prong.h5
 defaults:
   frames: 60
   stride: 20      # 60 frames = 3 windows of 20 for the cases with predictor checks
@@ -139,6 +142,21 @@ cases:
       - {type: metric, metric: mse, max_ratio: 1.25}
       - {type: object_persistence, class: car, horizon: 0.1, min: 0.3, min_seen: 5}
       - {type: object_persistence, class: all, horizon: 0.1, min: 0.3, min_seen: 10}
+  # The shipped Double-Prong on the same situation. Over 10 seeds: MSE 0.87-1.26 x
+  # persistence (untrained: 9.8 x); IS 9.2-17 x persistence's (untrained: 330 x: it hedges,
+  # so its frames often lack an occupied cell, docs/RESULTS.md); cars held at 0.1 s
+  # 0.73-1.00, all moving objects 0.56-0.93 (untrained: 0). At 0.2 s cars 0.08-0.67: no bound.
+  - name: intersection_double_prong
+    scenario: ../intersection.yaml
+    frames: 160
+    stride: 10
+    sequences: 15
+    model: double_prong
+    checks:
+      - {type: metric, metric: mse, max_ratio: 1.6}
+      - {type: metric, metric: is, max_ratio: 30}
+      - {type: object_persistence, class: car, horizon: 0.1, min: 0.4, min_seen: 5}
+      - {type: object_persistence, class: all, horizon: 0.1, min: 0.35, min_seen: 10}
   - name: determinism
     scenario: ../roundabout.yaml
     frames: 30
