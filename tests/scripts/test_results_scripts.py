@@ -115,6 +115,18 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("| 45.0 | 45.0 | 45.0 | 90.0 | 45.0 | 30.0 |", module)
         self.assertIn("| 64.0 | 69.0 | 74.0 |", held)
 
+    def test_is_missing_rows_and_builds_without_the_counts(self):
+        doc = fixture()
+        self.assertIn("has no missing-class counts", self.rt.block_is_missing(doc, "test"))
+        self.assertIn("not run yet", self.rt.block_is_missing(doc, "nope"))
+        doc["evaluations"][0]["models"]["prednet"]["is_missing_in_pred"] = {"occupied": 0.31, "unknown": 0.0,
+                                                                            "free": 0.025}
+        t = self.rt.block_is_missing(doc, "test")
+        self.assertIn("| " + self.rt.name("prednet") + " | 31.0 | 0.0 | 2.5 | 6.00 ± 0.05 |", t)
+        self.assertNotIn(self.rt.name("ours"), t)  # evaluated without the counts: no row
+        kept = load_script("collect-results").trim_model(doc["evaluations"][0]["models"]["prednet"])
+        self.assertEqual(kept["is_missing_in_pred"]["occupied"], 0.31)
+
     def test_smgm_quality_rows_per_noise_model(self):
         doc = fixture()
         self.assertIn("not run yet", self.rt.block_smgm_quality(doc, ""))
