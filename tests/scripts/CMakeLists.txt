@@ -12,7 +12,12 @@ add_test(NAME results_tables_up_to_date
 add_test(NAME results_scripts_unit
          COMMAND ${Python3_EXECUTABLE} -m unittest -v test_results_scripts
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(results_tables_up_to_date results_scripts_unit PROPERTIES LABELS unit TIMEOUT 120)
+# scripts/suite-spread (the seed spread behind the suite's bounds) on synthetic summaries.
+add_test(NAME suite_spread_unit
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_suite_spread
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(results_tables_up_to_date results_scripts_unit suite_spread_unit PROPERTIES LABELS unit
+                                                                                         TIMEOUT 120)
 # The shipped checkpoints (assets/models/) re-evaluated against the figures in docs/MODELS.md.
 add_test(NAME shipped_models_verify COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/verify-models
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
