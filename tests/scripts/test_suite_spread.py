@@ -47,7 +47,7 @@ class SuiteSpread(unittest.TestCase):
         self.assertEqual(mse["failed"], 1)
         self.assertAlmostEqual(mse["faulty"], 10.0)
         md = self.ss.markdown(rows, 2, "untrained_model")
-        self.assertIn("| a | `metric.mse` | max_ratio 1.6 x persistence 0.016 | 1.25–2.5 | – | 10 | 1 |", md)
+        self.assertIn("| a | `metric.mse` | max_ratio 1.6 x persistence | 1.25–2.5 | – | 10 | 1 |", md)
         self.assertIn("| a | `persistence.car.0.1s` | min 0.4 | 0.7–0.8 | 24–30 | 0 | 0 |", md)
         self.assertIn("`untrained_model`", md.splitlines()[0])
 
