@@ -68,6 +68,8 @@ void writeText(const fs::path& file, const std::string& text) {
 std::string className(int c) { return std::string(core::agentClassName(static_cast<core::AgentClass>(c))); }
 
 double stepTime(const ReportInput& in, int k) { return (k + 1) * in.frame_dt; }
+// The step index whose time is `sec` (stepTime's inverse); may fall outside the horizon.
+int stepAt(const ReportInput& in, double sec) { return static_cast<int>(std::lround(sec / in.frame_dt)) - 1; }
 
 // Persistence rate at step k (1-based) pooled over classes, NaN when nothing was seen.
 double pooledRate(const MetricsSummary& m, int k) {
@@ -161,7 +163,7 @@ std::vector<std::string> semanticCells(const ReportInput& in, const SemanticScor
   auto pct = [](double v) { return v >= 0 ? f("%.1f", 100 * v) : std::string("—"); };
   for (const auto* series : {&s.accuracy, &s.miou}) {
     for (double sec : {0.5, 1.0, 1.5}) {
-      const int k = static_cast<int>(std::lround(sec / in.frame_dt)) - 1;
+      const int k = stepAt(in, sec);
       out.push_back(k >= 0 && k < static_cast<int>(series->size()) ? pct((*series)[static_cast<std::size_t>(k)])
                                                                    : std::string("—"));
     }
@@ -271,7 +273,7 @@ std::string markdownTable(const ReportInput& in) {
       const Persistence t = m.metrics.persistenceTotal(c);
       if (!t.seen) continue;
       auto at = [&](double sec) {
-        const int k = static_cast<int>(std::lround(sec / in.frame_dt)) - 1;
+        const int k = stepAt(in, sec);
         if (k < 0 || k >= static_cast<int>(v.size()) || !v[static_cast<std::size_t>(k)].seen) return std::string("—");
         return f("%.2f", v[static_cast<std::size_t>(k)].rate());
       };

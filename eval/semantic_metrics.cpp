@@ -8,10 +8,11 @@ std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classe
   if (!probs) throw core::Error("argmaxLabels: null probabilities");
   if (classes < 1 || classes > 255) throw core::Error("argmaxLabels: " + std::to_string(classes) + " classes");
   std::vector<std::uint8_t> out(static_cast<std::size_t>(steps) * cells, 0);
+  std::vector<float> best(cells);
   for (int t = 0; t < steps; ++t) {
     const float* f = probs + static_cast<std::size_t>(t) * static_cast<std::size_t>(classes) * cells;
     std::uint8_t* o = out.data() + static_cast<std::size_t>(t) * cells;
-    std::vector<float> best(f, f + cells);  // class 0's plane
+    best.assign(f, f + cells);  // class 0's plane
     for (int c = 1; c < classes; ++c) {
       const float* plane = f + static_cast<std::size_t>(c) * cells;
       for (std::size_t i = 0; i < cells; ++i)
@@ -25,7 +26,7 @@ std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classe
 }
 
 SemanticAccumulator::SemanticAccumulator(const core::GridSpec& spec, int steps, core::LabelVariant variant)
-    : spec_(spec), steps_(steps), k_(core::numClasses(variant)), variant_(variant) {
+    : spec_(spec), steps_(steps), k_(core::numClasses(variant)), variant_(variant), table_(core::remapTable(variant)) {
   if (spec.rows <= 0 || spec.cols <= 0) throw core::Error("SemanticAccumulator: invalid grid " + spec.str());
   if (steps < 1) throw core::Error("SemanticAccumulator: steps = " + std::to_string(steps) + " (need >= 1)");
   const auto kk = static_cast<std::size_t>(k_) * static_cast<std::size_t>(k_);
@@ -36,7 +37,7 @@ SemanticAccumulator::SemanticAccumulator(const core::GridSpec& spec, int steps, 
 void SemanticAccumulator::add(const std::uint8_t* gt_smgm, const std::uint8_t* last_observed,
                               const std::uint8_t* pred) {
   if (!gt_smgm || !last_observed || !pred) throw core::Error("SemanticAccumulator::add: null array");
-  const auto table = core::remapTable(variant_);
+  const auto& table = table_;
   const std::size_t cells = spec_.cellCount(), k = static_cast<std::size_t>(k_);
   for (int t = 0; t < steps_; ++t) {
     const std::uint8_t* g = gt_smgm + static_cast<std::size_t>(t) * cells;

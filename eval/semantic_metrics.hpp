@@ -6,6 +6,7 @@
 // a prediction of id 0 there is a miss. Ground truth is the dataset's SMGM, remapped to the
 // model's label variant (in a noisy-label dataset that is the noisy SMGM the module was
 // trained to predict).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -62,6 +63,7 @@ class SemanticAccumulator {
   core::GridSpec spec_;
   int steps_, k_;
   core::LabelVariant variant_;
+  std::array<std::uint8_t, 256> table_;  // dataset id -> the variant's id
   std::size_t samples_ = 0;
   // [step][gt * K + pred] cell counts, of the model and of persistence
   std::vector<std::vector<std::uint64_t>> conf_, conf_persist_;

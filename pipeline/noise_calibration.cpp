@@ -48,16 +48,7 @@ NoiseCalibrationResult calibrateNoise(const NoiseCalibrationOptions& o) {
         zero.confusion[static_cast<std::size_t>(a * core::kNumSmgmClasses + b)] = a == b ? 1.0 : 0.0;
   }
   r.clean_miou = grid::segmentationMiou(clouds, zero);
-  r.noise = grid::calibrateNoise(clouds, o.base, o.target_miou, &r.achieved_miou);
-  r.strength = r.noise.flip_probability;
-  // a blend: c_tt = (1 - s) + s b_tt, so s = (1 - c_tt) / (1 - b_tt) on a row the base moves
-  for (int t = 0; t < core::kNumSmgmClasses && !o.base.confusion.empty(); ++t) {
-    const auto k = static_cast<std::size_t>(t * core::kNumSmgmClasses + t);
-    if (o.base.confusion[k] < 1.0) {
-      r.strength = (1.0 - r.noise.confusion[k]) / (1.0 - o.base.confusion[k]);
-      break;
-    }
-  }
+  r.noise = grid::calibrateNoise(clouds, o.base, o.target_miou, &r.achieved_miou, &r.strength);
   return r;
 }
 

@@ -152,7 +152,8 @@ double segmentationMiou(const std::vector<core::LabeledCloud>& clouds, const cor
 }
 
 core::SegmentationNoiseConfig calibrateNoise(const std::vector<core::LabeledCloud>& clouds,
-                                             core::SegmentationNoiseConfig base, double target, double* achieved) {
+                                             core::SegmentationNoiseConfig base, double target, double* achieved,
+                                             double* strength) {
   if (!(target > 0.0 && target <= 1.0)) {
     throw core::Error("grid::calibrateNoise(...) : target mIoU " + std::to_string(target) + " outside (0, 1]");
   }
@@ -191,6 +192,7 @@ core::SegmentationNoiseConfig calibrateNoise(const std::vector<core::LabeledClou
       hi = mid;
   }
   if (achieved) *achieved = best_m;
+  if (strength) *strength = best;
   return with(best);
 }
 

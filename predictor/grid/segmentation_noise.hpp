@@ -36,10 +36,11 @@ double segmentationMiou(const std::vector<core::LabeledCloud>& clouds, const cor
 /// Calibrate `base` to a target per-point mIoU on `clouds` by bisection on the noise
 /// strength: flip_probability when no confusion matrix is set, else the blend
 /// (1 - s) I + s C written back into the matrix. Boundary errors are kept as set.
-/// Returns the calibrated config (enabled) and, in `achieved`, its mIoU. Throws
-/// core::Error when the target is outside (0, 1] or unreachable with boundary errors alone.
+/// Returns the calibrated config (enabled) and, in `achieved`, its mIoU and in `strength`
+/// the s found. Throws core::Error when the target is outside (0, 1] or unreachable with
+/// boundary errors alone.
 core::SegmentationNoiseConfig calibrateNoise(const std::vector<core::LabeledCloud>& clouds,
                                              core::SegmentationNoiseConfig base, double target_miou,
-                                             double* achieved = nullptr);
+                                             double* achieved = nullptr, double* strength = nullptr);
 
 }  // namespace ogm::grid
