@@ -160,6 +160,22 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("| 4.696 |", p)
         self.assertIn("(results/test/mse.png)", p)
 
+    def test_curves_at_matched_passes_and_best_of_stage_two(self):
+        doc = fixture()
+        self.assertIn("No training epoch", self.rt.block_curves(doc, ""))
+        curve = [{"passes": p, "stage": 1, "val_loss": 1.0 / p} for p in range(500, 10001, 500)]
+        curve += [{"passes": 10000 + p, "stage": 2, "val_loss": v} for p, v in ((250, 0.05), (500, 0.03), (750, 0.04))]
+        doc["training"] = [
+            {"name": "ours-x", "model": "ours", "val_curve": [{"passes": 125, "stage": 1, "val_loss": 0.5},
+                                                             {"passes": 500, "stage": 1, "val_loss": 0.25}]},
+            {"name": "prednet", "model": "prednet", "val_curve": curve},
+            {"name": "untrained", "model": "prednet", "val_curve": []}]
+        rows = self.rt.block_curves(doc, "").splitlines()
+        self.assertEqual(len(rows), 4)  # header, rule, the two runs with epochs
+        self.assertTrue(rows[2].startswith("| `prednet` | occupancy MAE | 0.0020 | 0.0010 | 0.0005 | 0.0004 |"))
+        self.assertTrue(rows[2].endswith("| 0.0300 (500) |"))  # best stage-2 loss, at 500 stage-2 passes
+        self.assertEqual(rows[3], "| `ours-x` | occupancy MAE | 0.2500 | – | – | – | – | – | – |")
+
     def test_ablations_list_missing_evaluations(self):
         doc = fixture()
         doc["ablations"] = [{"model": "ours", "evaluation": "test"},
@@ -231,6 +247,8 @@ class CollectResults(unittest.TestCase):
             self.assertAlmostEqual(t[0]["best_val_loss"], 0.3)
             self.assertTrue(t[0]["state"].startswith("in progress"))
             self.assertAlmostEqual(t[0]["recent_rates"]["stage1"], 2.0)
+            self.assertEqual(t[0]["val_curve"], [{"passes": 10, "stage": 1, "val_loss": 0.3},
+                                                 {"passes": 20, "stage": 1, "val_loss": 0.4}])
             # compute: time used so far + the remaining passes at the run's recent rate, stage 2
             # at the probe's (no stage-2 epoch yet)
             with open(os.path.join(run, "plan.json"), "w") as f:
