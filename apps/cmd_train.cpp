@@ -16,7 +16,7 @@ namespace ogm::app {
 namespace {
 
 struct Args {
-  std::string data, model = "ours", config, out, device = "cpu", semantic;
+  std::string data, model = "ours", config, out, device = "cpu", semantic, init;
   bool resume = false, exportw = false;
   int threads = 2, stop_after = -1;
 };
@@ -38,6 +38,10 @@ const bool registered = registerCommand(
            ->capture_default_str();
        sub.add_option("--device", a->device, "cpu or cuda (when the linked LibTorch has CUDA)")->capture_default_str();
        sub.add_option("--semantic", a->semantic, "ours: a trained semantic checkpoint instead of training one first");
+       sub.add_option("--init", a->init,
+                      "Fine-tune: start from this trained checkpoint (same model type and sizes; ours: with its "
+                      "semantic module), fresh optimizer; a config with stage1 epochs 0 trains stage 2 only")
+           ->check(CLI::ExistingFile);
        sub.add_flag("--export", a->exportw, "Write the result checkpoint without optimizer state (for distribution)");
        sub.add_option("--stop-after-epochs", a->stop_after,
                       "Stop after N epochs in this run (resume later with --resume); -1 = train to the end")
@@ -52,6 +56,7 @@ const bool registered = registerCommand(
          o.threads = a->threads;
          o.resume = a->resume;
          o.semantic_ckpt = a->semantic;
+         o.init_ckpt = a->init;
          o.max_epochs = a->stop_after;
          o.provenance = pipeline::provenance();
          o.provenance["config_file"] = std::filesystem::absolute(a->config).string();

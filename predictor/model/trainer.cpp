@@ -330,9 +330,34 @@ TrainResult train(const TrainOptions& o) {
   checkCompatible(model, meta, attrs, o.out.string(), data_name);
   double best = 0;
 
+  // --init (fine-tuning): the trained weights replace the seeded initialisation; the
+  // optimizer stays fresh. A resumed run ignores it (its .last.h5 holds newer weights).
+  nlohmann::json init_info;
+  if (!o.init_ckpt.empty()) {
+    LoadedModel lm = loadModel(o.init_ckpt, o.type, o.device);
+    checkCompatible(lm.model, lm.meta, attrs, o.init_ckpt.string(), data_name);
+    try {
+      model.loadParameters(lm.model.parameters());
+    } catch (const core::Error& e) {
+      throw core::Error("--init " + o.init_ckpt.string() + ": " + e.what());
+    }
+    init_info = {{"file", fs::absolute(o.init_ckpt).string()}, {"hash", io::sha256File(o.init_ckpt)}};
+  }
+  const nlohmann::json init_header =
+      init_info.is_null() ? nlohmann::json::object() : nlohmann::json{{"init", init_info}};
+
   if (o.type == ModelType::kOurs) {
     nlohmann::json sem_info;
     Model sem(ModelType::kSemantic, o.cfg, K, o.device);
+    if (o.semantic_ckpt.empty() && !init_info.is_null()) {
+      // fine-tuning ours: the semantic module came with --init's weights and stays frozen
+      nlohmann::json h = init_header;
+      h["semantic_module"] = init_info;
+      h["semantic_module"]["module_of"] = "init";  // the file is an ours checkpoint
+      const PhaseFiles of{o.out, sibling(o.out, ".last.h5"), sibling(o.out, ".log.json")};
+      const bool fin = trainPhase(ctx, model, of, "ours", meta, h, best);
+      return finish(fin, best);
+    }
     if (!o.semantic_ckpt.empty()) {
       LoadedModel lm = loadModel(o.semantic_ckpt, ModelType::kSemantic, o.device);
       if (lm.model.config().label_variant != o.cfg.label_variant)
@@ -349,12 +374,14 @@ TrainResult train(const TrainOptions& o) {
       sem_info = {{"file", fs::absolute(sf.best).string()}, {"hash", io::sha256File(sf.best)}};
     }
     model.setSemanticModule(sem);
+    nlohmann::json h = init_header;
+    h["semantic_module"] = sem_info;
     const PhaseFiles of{o.out, sibling(o.out, ".last.h5"), sibling(o.out, ".log.json")};
-    const bool fin = trainPhase(ctx, model, of, "ours", meta, {{"semantic_module", sem_info}}, best);
+    const bool fin = trainPhase(ctx, model, of, "ours", meta, h, best);
     return finish(fin, best);
   }
   const PhaseFiles pf{o.out, sibling(o.out, ".last.h5"), sibling(o.out, ".log.json")};
-  const bool fin = trainPhase(ctx, model, pf, modelTypeName(o.type), meta, {}, best);
+  const bool fin = trainPhase(ctx, model, pf, modelTypeName(o.type), meta, init_header, best);
   return finish(fin, best);
 }
 

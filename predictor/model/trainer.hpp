@@ -41,7 +41,11 @@ struct TrainOptions {
   int threads = 0;                      ///< Torch threads; <= 0 = all cores
   bool resume = false;                  ///< continue from out's .last.h5 files
   std::filesystem::path semantic_ckpt;  ///< ours: a trained semantic checkpoint instead of training one
-  int max_epochs = -1;                  ///< stop after this many epochs in this run (resume later); -1 = all
+  /// Fine-tuning: start from this trained checkpoint's weights (same model type and sizes;
+  /// ours: its semantic module too, unless semantic_ckpt is set) with a fresh optimizer,
+  /// then run cfg's stages (stage1.epochs: 0 = stage 2 only). Ignored when resuming.
+  std::filesystem::path init_ckpt;
+  int max_epochs = -1;  ///< stop after this many epochs in this run (resume later); -1 = all
   nlohmann::json provenance = nlohmann::json::object();
   std::function<void(const TrainProgress&)> progress;
 };

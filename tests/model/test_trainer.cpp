@@ -2,6 +2,7 @@
 // uninterrupted run, ours trains and freezes its semantic module, bad input refused.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -156,6 +157,72 @@ TEST(Trainer, OursTrainsSemanticFirstAndKeepsItFrozen) {
   o2.cfg.train.stage2.epochs = 0;
   ASSERT_TRUE(model::train(o2).finished);
   EXPECT_FALSE(fs::exists(d / "ours2.semantic.h5"));
+}
+
+TEST(Trainer, InitFineTunesFromATrainedCheckpoint) {
+  const fs::path d = tmpDir("init");
+  auto base = opts(dataset(), d / "base.h5", model::ModelType::kPrednet);
+  ASSERT_TRUE(model::train(base).finished);
+  const auto init = io::readCheckpoint(d / "base.h5");
+
+  // Stage 2 only, at a learning rate that cannot move the weights measurably: the result
+  // starts from the trained weights, not from the seeded initialisation.
+  auto ft = opts(dataset(), d / "ft.h5", model::ModelType::kPrednet);
+  ft.cfg.train.stage1.epochs = 0;
+  ft.cfg.train.stage2.lr = ft.cfg.train.stage2.lr_late = 1e-9;
+  ft.init_ckpt = d / "base.h5";
+  const auto r = model::train(ft);
+  ASSERT_TRUE(r.finished);
+  EXPECT_EQ(r.epochs_run, 1);  // stage 2's one epoch
+  auto fresh = ft;
+  fresh.init_ckpt.clear();
+  fresh.out = d / "fresh.h5";
+  ASSERT_TRUE(model::train(fresh).finished);
+  const auto a = io::readCheckpoint(d / "ft.h5"), b = io::readCheckpoint(d / "fresh.h5");
+  ASSERT_EQ(a.params.size(), init.params.size());
+  float ft_diff = 0, fresh_diff = 0;
+  for (std::size_t i = 0; i < init.params.size(); ++i)
+    for (std::size_t k = 0; k < init.params[i].data.size(); ++k) {
+      ft_diff = std::max(ft_diff, std::abs(a.params[i].data[k] - init.params[i].data[k]));
+      fresh_diff = std::max(fresh_diff, std::abs(b.params[i].data[k] - init.params[i].data[k]));
+    }
+  // base took 5 Adam steps at 1e-3 (up to 5e-3 per weight) from the seeded start a fresh run has
+  EXPECT_LT(ft_diff, 1e-6f);
+  EXPECT_GT(fresh_diff, 1e-3f);
+  EXPECT_EQ(a.header.at("init").at("hash").get<std::string>().size(), 64u);
+  std::ifstream lf(d / "ft.log.json");
+  const auto log = nlohmann::json::parse(lf);
+  ASSERT_EQ(log.at("epochs").size(), 1u);
+  EXPECT_EQ(log.at("epochs")[0].at("stage"), 2);
+
+  // ours: the semantic module comes with the checkpoint, no semantic phase runs.
+  auto ob = opts(dataset(), d / "ours.h5", model::ModelType::kOurs);
+  ob.cfg.train.stage2.epochs = 0;
+  ASSERT_TRUE(model::train(ob).finished);
+  auto of = opts(dataset(), d / "ours-ft" / "ours.h5", model::ModelType::kOurs);
+  fs::create_directories(d / "ours-ft");
+  of.cfg.train.stage1.epochs = 0;
+  of.init_ckpt = d / "ours.h5";
+  ASSERT_TRUE(model::train(of).finished);
+  EXPECT_FALSE(fs::exists(d / "ours-ft" / "ours.semantic.h5"));
+  const auto oi = io::readCheckpoint(d / "ours.h5"), oo = io::readCheckpoint(d / "ours-ft" / "ours.h5");
+  EXPECT_EQ(oo.header.at("semantic_module").at("module_of"), "init");
+  for (std::size_t i = 0; i < oi.params.size(); ++i)
+    if (oi.params[i].name.rfind("semantic.", 0) == 0) {
+      EXPECT_EQ(oi.params[i].data, oo.params[i].data) << oi.params[i].name;
+    }
+
+  // Another model type, or other sizes: refused, naming the file.
+  auto bad = opts(dataset(), d / "bad.h5", model::ModelType::kDoubleProng);
+  bad.init_ckpt = d / "base.h5";
+  std::string err = errorOf([&] { model::train(bad); });
+  EXPECT_NE(err.find("base.h5: checkpoint holds a 'prednet' model"), std::string::npos) << err;
+  bad = ft;
+  bad.out = d / "bad.h5";
+  bad.cfg.occupancy.stack_sizes.back() += 4;
+  err = errorOf([&] { model::train(bad); });
+  EXPECT_NE(err.find("--init " + (d / "base.h5").string() + ": parameter"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d / "bad.h5"));
 }
 
 TEST(Trainer, DoubleProngTrainsAndPredicts) {
