@@ -140,6 +140,8 @@ void validateModelConfig(const core::ModelConfig& c, const std::string& w) {
   core::variantFromName(c.label_variant);
   if (c.train.batch_size < 1) throw core::Error(w + ": train.batch_size must be >= 1");
   if (c.train.val_samples < 0) throw core::Error(w + ": train.val_samples must be >= 0");
+  if (c.train.min_dynamic_cells < 0)
+    throw core::Error(w + ": train.min_dynamic_cells must be >= 0, got " + std::to_string(c.train.min_dynamic_cells));
   checkStage(c.train.stage1, w + ": train.stage1");
   checkStage(c.train.stage2, w + ": train.stage2");
   if (!c.train.time_loss_weights.empty() && static_cast<int>(c.train.time_loss_weights.size()) != c.frames)
@@ -163,11 +165,13 @@ core::ModelConfig loadModelConfig(const std::filesystem::path& file) {
   }
   read(file, root, "labels", c.label_variant);
   if (const YAML::Node t = root["train"]; t.IsDefined() && !t.IsNull()) {
-    checkKeys(file, t, "train", {"batch_size", "val_samples", "seed", "stage1", "stage2", "time_loss_weights"});
+    checkKeys(file, t, "train",
+              {"batch_size", "val_samples", "seed", "stage1", "stage2", "time_loss_weights", "min_dynamic_cells"});
     read(file, t, "batch_size", c.train.batch_size);
     read(file, t, "val_samples", c.train.val_samples);
     read(file, t, "seed", c.train.seed);
     read(file, t, "time_loss_weights", c.train.time_loss_weights);
+    read(file, t, "min_dynamic_cells", c.train.min_dynamic_cells);
     readStage(file, t["stage1"], "train.stage1", c.train.stage1);
     readStage(file, t["stage2"], "train.stage2", c.train.stage2);
   }
@@ -178,22 +182,25 @@ core::ModelConfig loadModelConfig(const std::filesystem::path& file) {
 }
 
 nlohmann::json toJson(const core::ModelConfig& c) {
-  return {{"frames", c.frames},
-          {"extrap_start", c.extrap_start},
-          {"occupancy", toJson(c.occupancy)},
-          {"semantic", toJson(c.semantic)},
-          {"double_prong",
-           {{"static", toJson(c.static_prong)},
-            {"dynamic", toJson(c.dynamic_prong)},
-            {"dynamic_loss_weight", c.dynamic_loss_weight}}},
-          {"labels", c.label_variant},
-          {"train",
-           {{"batch_size", c.train.batch_size},
-            {"val_samples", c.train.val_samples},
-            {"seed", c.train.seed},
-            {"time_loss_weights", c.train.time_loss_weights},
-            {"stage1", toJson(c.train.stage1)},
-            {"stage2", toJson(c.train.stage2)}}}};
+  nlohmann::json j = {{"frames", c.frames},
+                      {"extrap_start", c.extrap_start},
+                      {"occupancy", toJson(c.occupancy)},
+                      {"semantic", toJson(c.semantic)},
+                      {"double_prong",
+                       {{"static", toJson(c.static_prong)},
+                        {"dynamic", toJson(c.dynamic_prong)},
+                        {"dynamic_loss_weight", c.dynamic_loss_weight}}},
+                      {"labels", c.label_variant},
+                      {"train",
+                       {{"batch_size", c.train.batch_size},
+                        {"val_samples", c.train.val_samples},
+                        {"seed", c.train.seed},
+                        {"time_loss_weights", c.train.time_loss_weights},
+                        {"stage1", toJson(c.train.stage1)},
+                        {"stage2", toJson(c.train.stage2)}}}};
+  // only when set: the configs of checkpoints written before the key existed stay equal
+  if (c.train.min_dynamic_cells != 0) j["train"]["min_dynamic_cells"] = c.train.min_dynamic_cells;
+  return j;
 }
 
 core::ModelConfig modelConfigFromJson(const nlohmann::json& j) {
@@ -212,6 +219,7 @@ core::ModelConfig modelConfigFromJson(const nlohmann::json& j) {
   get(t, "val_samples", c.train.val_samples);
   get(t, "seed", c.train.seed);
   get(t, "time_loss_weights", c.train.time_loss_weights);
+  if (t.contains("min_dynamic_cells")) get(t, "min_dynamic_cells", c.train.min_dynamic_cells);
   c.train.stage1 = stageFromJson(t.at("stage1"));
   c.train.stage2 = stageFromJson(t.at("stage2"));
   validateModelConfig(c, "model config JSON");

@@ -42,6 +42,10 @@ struct TrainConfig {
   std::uint64_t seed = 1;   ///< weight initialisation and data order
   TrainStageConfig stage1;  ///< next-frame, loss = weighted MAE of the E units
   TrainStageConfig stage2;  ///< recursive 15-step, loss = 0.5 * MAE of predicted frames
+  /// Train only on sequences whose predicted frames (extrap_start .. frames-1) hold at
+  /// least this many dynamic-mask cells in all [cells]; 0 = every training sequence.
+  /// The original Double-Prong's subsampling to sequences with moving objects.
+  int min_dynamic_cells = 0;
   /// Per-frame loss weights of stage 1, one per frame; empty = ref code's default
   /// (0 on the first frame, 1/(frames-1) on the others).
   std::vector<float> time_loss_weights;

@@ -60,7 +60,30 @@ struct Context {
   std::string data_hash;
   int& budget;  // epochs left in this run (-1 = unlimited)
   int epochs_run = 0;
+  std::vector<std::size_t> pool;  // training sequences to draw from (train.min_dynamic_cells); empty = all
 };
+
+/// The training sequences whose predicted frames hold at least `min_cells` dynamic-mask
+/// cells (train.min_dynamic_cells), in file order.
+std::vector<std::size_t> dynamicPool(const io::DatasetReader& reader, const core::ModelConfig& cfg,
+                                     const std::string& data_name) {
+  const std::size_t n = reader.size(io::Split::kTrain), batch = 64;
+  std::vector<std::size_t> keep;
+  for (std::size_t first = 0; first < n; first += batch) {
+    const io::SampleBatch b = reader.read(io::Split::kTrain, first, std::min(batch, n - first), io::kFieldDynamicMask);
+    const std::size_t cells = b.cells(), T = static_cast<std::size_t>(b.frames);
+    for (std::size_t i = 0; i < b.count; ++i) {
+      const auto* m = b.dynamic_mask.data() + (i * T + static_cast<std::size_t>(cfg.extrap_start)) * cells;
+      const auto count = std::count_if(m, m + (T - static_cast<std::size_t>(cfg.extrap_start)) * cells,
+                                       [](std::uint8_t x) { return x != 0; });
+      if (count >= cfg.train.min_dynamic_cells) keep.push_back(first + i);
+    }
+  }
+  if (keep.empty())
+    throw core::Error(data_name + ": no training sequence has train.min_dynamic_cells = " +
+                      std::to_string(cfg.train.min_dynamic_cells) + " dynamic cells in its predicted frames");
+  return keep;
+}
 
 void writeJsonAtomic(const fs::path& p, const nlohmann::json& j) {
   io::AtomicPath out(p);
@@ -157,6 +180,8 @@ bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::stri
   }
 
   const std::size_t n_train = ctx.reader.size(io::Split::kTrain);
+  if (!ctx.pool.empty())  // what train.min_dynamic_cells left to draw from
+    log["train_sequences"] = {{"used", ctx.pool.size()}, {"of", n_train}};
   const std::size_t n_val_all = ctx.reader.size(io::Split::kVal);
   const std::size_t n_val = cfg.train.val_samples == 0
                                 ? n_val_all
@@ -208,7 +233,10 @@ bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::stri
     const Stage stage = st.stage == 1 ? Stage::kNextFrame : Stage::kRecursive;
     const double lr = st.epoch >= sc.lr_late_epoch ? sc.lr_late : sc.lr;
     model.setLearningRate(lr);
-    const auto idx = drawEpoch(rng, n_train, static_cast<std::size_t>(sc.samples_per_epoch));
+    auto idx =
+        drawEpoch(rng, ctx.pool.empty() ? n_train : ctx.pool.size(), static_cast<std::size_t>(sc.samples_per_epoch));
+    if (!ctx.pool.empty())
+      for (auto& i : idx) i = ctx.pool[i];
     const auto t0 = Clock::now();
     double loss_sum = 0;
     std::size_t done = 0;
@@ -311,7 +339,8 @@ TrainResult train(const TrainOptions& o) {
   meta.provenance = o.provenance;
 
   int budget = o.max_epochs;
-  Context ctx{o, reader, meta.train_data_hash, budget};
+  Context ctx{o, reader, meta.train_data_hash, budget, 0, {}};
+  if (o.cfg.train.min_dynamic_cells > 0) ctx.pool = dynamicPool(reader, o.cfg, data_name);
   TrainResult res;
   res.checkpoint = o.out;
 

@@ -56,10 +56,21 @@ TEST(ModelYaml, ErrorsNameFileLineAndKey) {
   EXPECT_NE(errorOf(f).find("seven"), std::string::npos);
   f = writeTmp("ogm_model_yaml_bad5.yaml", "train:\n  batch_size: many\n");
   EXPECT_NE(errorOf(f).find("batch_size"), std::string::npos);
+  f = writeTmp("ogm_model_yaml_bad6.yaml", "train:\n  min_dynamic_cells: -3\n");
+  EXPECT_NE(errorOf(f).find("train.min_dynamic_cells must be >= 0, got -3"), std::string::npos);
 }
 
 TEST(ModelYaml, JsonRoundTrip) {
   const auto c = io::loadModelConfig(fs::path(OGM_SOURCE_DIR) / "predictor/configs/cpu.yaml");
   const auto j = io::toJson(c);
   EXPECT_EQ(io::toJson(io::modelConfigFromJson(j)), j);
+  // train.min_dynamic_cells: written only when set, so older checkpoints' configs compare equal
+  EXPECT_FALSE(j.at("train").contains("min_dynamic_cells"));
+  auto d = c;
+  d.train.min_dynamic_cells = 40;
+  const auto jd = io::toJson(d);
+  EXPECT_EQ(jd.at("train").at("min_dynamic_cells"), 40);
+  EXPECT_EQ(io::modelConfigFromJson(jd).train.min_dynamic_cells, 40);
+  const auto f = writeTmp("ogm_model_yaml_dyn.yaml", "train:\n  min_dynamic_cells: 25\n");
+  EXPECT_EQ(io::loadModelConfig(f).train.min_dynamic_cells, 25);
 }

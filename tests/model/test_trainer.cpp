@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
+#include "io/dataset.hpp"
 #include "io/model_yaml.hpp"
 #include "io/predictions.hpp"
 #include "predictor/model/persist.hpp"
@@ -223,6 +224,52 @@ TEST(Trainer, InitFineTunesFromATrainedCheckpoint) {
   err = errorOf([&] { model::train(bad); });
   EXPECT_NE(err.find("--init " + (d / "base.h5").string() + ": parameter"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(d / "bad.h5"));
+}
+
+TEST(Trainer, MinDynamicCellsDrawsOnlyTheSequencesWithMovingObjects) {
+  const fs::path d = tmpDir("dynamic");
+  const fs::path full = d / "full.h5", subset = d / "subset.h5";
+  test::writeSyntheticDataset(full, 16, 12, 2, 0);
+  // Dynamic cells in the predicted frames (5..19) of each training sequence.
+  io::DatasetReader reader(full);
+  const auto all = reader.read(io::Split::kTrain, 0, 12, io::kFieldDynamicMask);
+  std::vector<long> count(12, 0);
+  for (std::size_t i = 0; i < 12; ++i)
+    for (std::size_t t = 5; t < 20; ++t)
+      for (std::size_t c = 0; c < all.cells(); ++c) count[i] += all.dynamic_mask[(i * 20 + t) * all.cells() + c];
+  std::vector<long> sorted = count;
+  std::sort(sorted.begin(), sorted.end());
+  const long threshold = sorted[6];  // the upper half, ties included
+  std::vector<std::size_t> pool;
+  for (std::size_t i = 0; i < 12; ++i)
+    if (count[i] >= threshold) pool.push_back(i);
+  ASSERT_GT(pool.size(), 1u);
+  ASSERT_LT(pool.size(), 12u);
+  {  // the same sequences as a dataset of their own, in file order
+    io::DatasetWriter w(subset, reader.attributes());
+    w.append(io::Split::kTrain, reader.readIndices(io::Split::kTrain, pool, io::kFieldAll));
+    w.append(io::Split::kVal, reader.read(io::Split::kVal, 0, 2, io::kFieldAll));
+    w.close();
+  }
+  auto sel = opts(full, d / "sel.h5", model::ModelType::kPrednet);
+  sel.cfg.train.min_dynamic_cells = static_cast<int>(threshold);
+  ASSERT_TRUE(model::train(sel).finished);
+  std::ifstream lf(d / "sel.log.json");
+  const auto log = nlohmann::json::parse(lf);
+  EXPECT_EQ(log.at("train_sequences").at("used"), pool.size());
+  EXPECT_EQ(log.at("train_sequences").at("of"), 12u);
+  // Drawing from the selection trains exactly as the subset file does, bit for bit.
+  auto sub = opts(subset, d / "sub.h5", model::ModelType::kPrednet);
+  ASSERT_TRUE(model::train(sub).finished);
+  const auto a = io::readCheckpoint(d / "sel.h5"), b = io::readCheckpoint(d / "sub.h5");
+  ASSERT_EQ(a.params.size(), b.params.size());
+  for (std::size_t i = 0; i < a.params.size(); ++i) EXPECT_EQ(a.params[i].data, b.params[i].data) << a.params[i].name;
+
+  sel.cfg.train.min_dynamic_cells = 100000;
+  sel.out = d / "none.h5";
+  const std::string err = errorOf([&] { model::train(sel); });
+  EXPECT_NE(err.find("no training sequence has train.min_dynamic_cells = 100000"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d / "none.h5"));
 }
 
 TEST(Trainer, DoubleProngTrainsAndPredicts) {
