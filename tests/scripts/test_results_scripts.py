@@ -176,6 +176,23 @@ class ResultsTables(unittest.TestCase):
         self.assertTrue(rows[2].endswith("| 0.0300 (500) |"))  # best stage-2 loss, at 500 stage-2 passes
         self.assertEqual(rows[3], "| `ours-x` | occupancy MAE | 0.2500 | – | – | – | – | – | – |")
 
+    def test_fixes_gap_beside_the_pair_without_the_fix(self):
+        doc = fixture()
+        self.assertIn("No fix evaluated", self.rt.block_fixes(doc, ""))
+        doc["fixes"] = [{"fix": "longer stage 2", "evaluation": "fix", "ours": "ours-s2", "prednet": "prednet-s2",
+                         "reference": {"evaluation": "test", "ours": "ours", "prednet": "prednet"}},
+                        {"fix": "wide", "evaluation": "fix-wide", "ours": "a", "prednet": "b",
+                         "reference": {"evaluation": "variants", "ours": "a0", "prednet": "b0"}}]
+        doc["evaluations"].append({"name": "fix", "models": {"ours-s2": model(0.03, 5.0, 0.002),
+                                                             "prednet-s2": model(0.04, 4.0, 0.002)}})
+        rows = self.rt.block_fixes(doc, "").splitlines()
+        self.assertEqual(len(rows), 4)
+        # ours 3.000 vs PredNet 4.000 (x10^-2): 25 % lower; IS 5 vs 4: -25 %; the reference pair of
+        # the fixture's test evaluation: MSE 0.02 vs 0.025 = 20 %, IS 5 vs 6 = 16.7 %, dyn 1.6 vs 2 = 20 %
+        self.assertEqual(rows[2], "| longer stage 2 | `fix` | 3.000 / 5.00 / 2.000 | 4.000 / 4.00 / 2.000 | "
+                                  "25.0 % / -25.0 % / 0.0 % | 20.0 % / 16.7 % / 20.0 % (`ours` vs `prednet`) |")
+        self.assertEqual(rows[3], "| wide | `fix-wide` (not run yet) | – | – | – | `variants` not run yet |")
+
     def test_ablations_list_missing_evaluations(self):
         doc = fixture()
         doc["ablations"] = [{"model": "ours", "evaluation": "test"},
