@@ -151,13 +151,16 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
     std::vector<std::vector<std::vector<float>>> preds(scored.size(), std::vector<std::vector<float>>(count));
     std::vector<std::vector<std::vector<std::uint8_t>>> labels(scored.size(),
                                                                std::vector<std::vector<std::uint8_t>>(count));
+    auto labels_observed = labels;  // argmax over the observed classes 1..K-1
     for (std::size_t si = 0; si < scored.size(); ++si)
       if (scored[si].reader)
         for (std::size_t i = 0; i < count; ++i) {
           preds[si][i] = scored[si].reader->eogm(first + i);
-          if (scored[si].sem_classes > 0)  // the reader is not thread-safe: read (and reduce) here
-            labels[si][i] =
-                argmaxLabels(scored[si].reader->smgm(first + i).data(), steps, scored[si].sem_classes, cells);
+          if (scored[si].sem_classes > 0) {  // the reader is not thread-safe: read (and reduce) here
+            const auto probs = scored[si].reader->smgm(first + i);
+            labels[si][i] = argmaxLabels(probs.data(), steps, scored[si].sem_classes, cells);
+            labels_observed[si][i] = argmaxLabels(probs.data(), steps, scored[si].sem_classes, cells, 1);
+          }
         }
     std::vector<std::vector<double>> bl_ms(static_cast<std::size_t>(threads), std::vector<double>(scored.size(), 0.0));
     auto work = [&](int t) {
@@ -183,9 +186,10 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
           s.acc[static_cast<std::size_t>(t)].add(v);
           if (s.sem_classes > 0) {
             const std::uint8_t* smgm = b.smgm.data() + i * static_cast<std::size_t>(frames) * cells;
+            const auto latest = latestObservedLabels(smgm, obs, cells);
             s.sem[static_cast<std::size_t>(t)].add(smgm + static_cast<std::size_t>(obs) * cells,
                                                    smgm + static_cast<std::size_t>(obs - 1) * cells,
-                                                   labels[si][i].data());
+                                                   labels[si][i].data(), labels_observed[si][i].data(), latest.data());
           }
         }
       }

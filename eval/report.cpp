@@ -148,13 +148,18 @@ json semanticScoresJson(const SemanticScores& s, const std::vector<std::string>&
 }
 
 json semanticJson(const SemanticSummary& s) {
-  return {{"variant", s.variant},
-          {"classes", s.classes},
-          {"class_names", s.class_names},
-          {"samples", s.samples},
-          {"scored_cells", "ground-truth SMGM id != 0 (observed), remapped to the model's label variant"},
-          {"model", semanticScoresJson(s.model, s.class_names)},
-          {"persistence", semanticScoresJson(s.persistence, s.class_names)}};
+  json j = {{"variant", s.variant},
+            {"classes", s.classes},
+            {"class_names", s.class_names},
+            {"samples", s.samples},
+            {"scored_cells", "ground-truth SMGM id != 0 (observed), remapped to the model's label variant"},
+            {"model", semanticScoresJson(s.model, s.class_names)},
+            {"persistence", semanticScoresJson(s.persistence, s.class_names)}};
+  if (s.has_observed_only) {
+    j["model_observed"] = semanticScoresJson(s.model_observed, s.class_names);
+    j["persistence_latest"] = semanticScoresJson(s.persistence_latest, s.class_names);
+  }
+  return j;
 }
 
 // Accuracy / mIoU at 0.5, 1.0, 1.5 s and over all steps, "—" where undefined.
@@ -185,6 +190,12 @@ std::vector<SemanticRow> semanticRows(const ReportInput& in) {
     rows.push_back({m.name, m.semantic->variant, "semantic module", semanticCells(in, m.semantic->model)});
     rows.push_back(
         {m.name, m.semantic->variant, "last observed SMGM held", semanticCells(in, m.semantic->persistence)});
+    if (m.semantic->has_observed_only) {
+      rows.push_back({m.name, m.semantic->variant, "semantic module, observed classes only",
+                      semanticCells(in, m.semantic->model_observed)});
+      rows.push_back({m.name, m.semantic->variant, "latest observation of each cell held",
+                      semanticCells(in, m.semantic->persistence_latest)});
+    }
   }
   return rows;
 }

@@ -4,16 +4,19 @@
 
 namespace ogm::eval {
 
-std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classes, std::size_t cells) {
+std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classes, std::size_t cells, int first_class) {
   if (!probs) throw core::Error("argmaxLabels: null probabilities");
   if (classes < 1 || classes > 255) throw core::Error("argmaxLabels: " + std::to_string(classes) + " classes");
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(steps) * cells, 0);
+  if (first_class < 0 || first_class >= classes)
+    throw core::Error("argmaxLabels: first class " + std::to_string(first_class) + " of " + std::to_string(classes));
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(steps) * cells, static_cast<std::uint8_t>(first_class));
   std::vector<float> best(cells);
   for (int t = 0; t < steps; ++t) {
     const float* f = probs + static_cast<std::size_t>(t) * static_cast<std::size_t>(classes) * cells;
     std::uint8_t* o = out.data() + static_cast<std::size_t>(t) * cells;
-    best.assign(f, f + cells);  // class 0's plane
-    for (int c = 1; c < classes; ++c) {
+    const float* first = f + static_cast<std::size_t>(first_class) * cells;
+    best.assign(first, first + cells);
+    for (int c = first_class + 1; c < classes; ++c) {
       const float* plane = f + static_cast<std::size_t>(c) * cells;
       for (std::size_t i = 0; i < cells; ++i)
         if (plane[i] > best[i]) {
@@ -25,18 +28,33 @@ std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classe
   return out;
 }
 
+std::vector<std::uint8_t> latestObservedLabels(const std::uint8_t* smgm, int frames, std::size_t cells) {
+  if (!smgm) throw core::Error("latestObservedLabels: null SMGM");
+  std::vector<std::uint8_t> out(cells, 0);
+  for (int t = 0; t < frames; ++t) {
+    const std::uint8_t* s = smgm + static_cast<std::size_t>(t) * cells;
+    for (std::size_t i = 0; i < cells; ++i)
+      if (s[i] != 0) out[i] = s[i];
+  }
+  return out;
+}
+
 SemanticAccumulator::SemanticAccumulator(const core::GridSpec& spec, int steps, core::LabelVariant variant)
     : spec_(spec), steps_(steps), k_(core::numClasses(variant)), variant_(variant), table_(core::remapTable(variant)) {
   if (spec.rows <= 0 || spec.cols <= 0) throw core::Error("SemanticAccumulator: invalid grid " + spec.str());
   if (steps < 1) throw core::Error("SemanticAccumulator: steps = " + std::to_string(steps) + " (need >= 1)");
   const auto kk = static_cast<std::size_t>(k_) * static_cast<std::size_t>(k_);
   conf_.assign(static_cast<std::size_t>(steps), std::vector<std::uint64_t>(kk, 0));
-  conf_persist_ = conf_;
+  conf_persist_ = conf_observed_ = conf_latest_ = conf_;
 }
 
-void SemanticAccumulator::add(const std::uint8_t* gt_smgm, const std::uint8_t* last_observed,
-                              const std::uint8_t* pred) {
+void SemanticAccumulator::add(const std::uint8_t* gt_smgm, const std::uint8_t* last_observed, const std::uint8_t* pred,
+                              const std::uint8_t* pred_observed, const std::uint8_t* latest_observed) {
   if (!gt_smgm || !last_observed || !pred) throw core::Error("SemanticAccumulator::add: null array");
+  if (!pred_observed != !latest_observed)
+    throw core::Error(
+        "SemanticAccumulator::add: give both the observed-class labels and the latest observation, "
+        "or neither");
   const auto& table = table_;
   const std::size_t cells = spec_.cellCount(), k = static_cast<std::size_t>(k_);
   for (int t = 0; t < steps_; ++t) {
@@ -53,8 +71,23 @@ void SemanticAccumulator::add(const std::uint8_t* gt_smgm, const std::uint8_t* l
       ++conf[gi * k + p[i]];
       ++confp[gi * k + table[last_observed[i]]];
     }
+    if (pred_observed) {
+      const std::uint8_t* po = pred_observed + static_cast<std::size_t>(t) * cells;
+      auto& confo = conf_observed_[static_cast<std::size_t>(t)];
+      auto& confl = conf_latest_[static_cast<std::size_t>(t)];
+      for (std::size_t i = 0; i < cells; ++i) {
+        const std::uint8_t gi = table[g[i]];
+        if (gi == 0) continue;
+        if (po[i] >= k)
+          throw core::Error("SemanticAccumulator::add: predicted id " + std::to_string(po[i]) +
+                            " >= K = " + std::to_string(k) + " (" + std::string(core::variantName(variant_)) + ")");
+        ++confo[gi * k + po[i]];
+        ++confl[gi * k + table[latest_observed[i]]];
+      }
+    }
   }
   ++samples_;
+  if (pred_observed) ++samples_observed_;
 }
 
 void SemanticAccumulator::merge(const SemanticAccumulator& o) {
@@ -64,8 +97,11 @@ void SemanticAccumulator::merge(const SemanticAccumulator& o) {
     for (std::size_t j = 0; j < conf_[t].size(); ++j) {
       conf_[t][j] += o.conf_[t][j];
       conf_persist_[t][j] += o.conf_persist_[t][j];
+      conf_observed_[t][j] += o.conf_observed_[t][j];
+      conf_latest_[t][j] += o.conf_latest_[t][j];
     }
   samples_ += o.samples_;
+  samples_observed_ += o.samples_observed_;
 }
 
 namespace {
@@ -134,6 +170,11 @@ SemanticSummary SemanticAccumulator::summary() const {
   for (int c = 0; c < k_; ++c) s.class_names.emplace_back(core::variantClassName(variant_, c));
   s.model = scoreAll(conf_, k_);
   s.persistence = scoreAll(conf_persist_, k_);
+  s.has_observed_only = samples_ > 0 && samples_observed_ == samples_;
+  if (s.has_observed_only) {
+    s.model_observed = scoreAll(conf_observed_, k_);
+    s.persistence_latest = scoreAll(conf_latest_, k_);
+  }
   return s;
 }
 

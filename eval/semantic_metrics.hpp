@@ -35,11 +35,22 @@ struct SemanticSummary {
   std::vector<std::string> class_names;  ///< [K]
   SemanticScores model;                  ///< the model's argmax labels
   SemanticScores persistence;            ///< the last observed SMGM, held
+  /// "What" without "where": the same observed cells, the model's argmax over the classes
+  /// 1..K-1 (it may not answer "unobserved"), against the latest observed SMGM held (per
+  /// cell the most recent of the observed frames that saw it). Present when every sample
+  /// was added with both.
+  bool has_observed_only = false;
+  SemanticScores model_observed;      ///< argmax over the observed classes
+  SemanticScores persistence_latest;  ///< the latest observation of each cell, held
 };
 
-/// Argmax over the K class planes of predicted probabilities [steps, K, H, W] -> [steps, H, W]
-/// (ties go to the lower id).
-std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classes, std::size_t cells);
+/// Argmax over the class planes first_class..K-1 of predicted probabilities [steps, K, H, W]
+/// -> [steps, H, W] (ties go to the lower id; first_class 1 leaves out "unobserved").
+std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classes, std::size_t cells,
+                                       int first_class = 0);
+/// Per cell the id of the latest of `frames` SMGM frames [frames, H, W] that observed it
+/// (id != 0); 0 where none did.
+std::vector<std::uint8_t> latestObservedLabels(const std::uint8_t* smgm, int frames, std::size_t cells);
 
 /// Accumulates per-step K x K confusion matrices sample by sample; accumulators of
 /// disjoint sample sets can be merged (one per thread).
@@ -51,8 +62,11 @@ class SemanticAccumulator {
   /// One sample. `gt_smgm`: [steps, H, W] dataset SMGM ids (12-class) of the predicted
   /// frames; `last_observed`: [H, W] dataset ids of the last observed frame (the
   /// persistence forecast); `pred`: [steps, H, W] the model's ids in the variant's space.
-  /// Throws core::Error for a null array or a predicted id >= K.
-  void add(const std::uint8_t* gt_smgm, const std::uint8_t* last_observed, const std::uint8_t* pred);
+  /// `pred_observed` ([steps, H, W], argmaxLabels with first_class 1) and `latest_observed`
+  /// ([H, W] dataset ids, latestObservedLabels) add the observed-class scores; give both or
+  /// neither. Throws core::Error for a null array or a predicted id >= K.
+  void add(const std::uint8_t* gt_smgm, const std::uint8_t* last_observed, const std::uint8_t* pred,
+           const std::uint8_t* pred_observed = nullptr, const std::uint8_t* latest_observed = nullptr);
   /// Throws core::Error if spec, steps or variant differ.
   void merge(const SemanticAccumulator& other);
   SemanticSummary summary() const;
@@ -64,9 +78,10 @@ class SemanticAccumulator {
   int steps_, k_;
   core::LabelVariant variant_;
   std::array<std::uint8_t, 256> table_;  // dataset id -> the variant's id
-  std::size_t samples_ = 0;
-  // [step][gt * K + pred] cell counts, of the model and of persistence
-  std::vector<std::vector<std::uint64_t>> conf_, conf_persist_;
+  std::size_t samples_ = 0, samples_observed_ = 0;
+  // [step][gt * K + pred] cell counts: the model, persistence, the model over the observed
+  // classes, the latest observation held
+  std::vector<std::vector<std::uint64_t>> conf_, conf_persist_, conf_observed_, conf_latest_;
 };
 
 }  // namespace ogm::eval

@@ -146,15 +146,23 @@ TEST(EvaluateRun, ScoresTheSemanticForecastOfFilesThatHaveOne) {
   EXPECT_DOUBLE_EQ(s.persistence.iou[8][0], 843.0 / 849.0);
   EXPECT_DOUBLE_EQ(s.persistence.iou[1][14], 0.0);  // 15 columns on: no overlap left
   EXPECT_DOUBLE_EQ(s.persistence.miou[0], (1.0 + 15.0 / 21.0 + 843.0 / 849.0) / 3.0);
+  // the one-hot oracle never says "unobserved" where the ground truth observes: the same
+  // scores over the observed classes; the latest observation equals the last frame's here
+  ASSERT_TRUE(s.has_observed_only);
+  EXPECT_DOUBLE_EQ(s.model_observed.accuracy_all, 1.0);
+  EXPECT_DOUBLE_EQ(s.persistence_latest.accuracy[0], s.persistence.accuracy[0]);
   const std::string md = [&] {
     std::ifstream in(o.out / "table.md");
     return std::string(std::istreambuf_iterator<char>(in), {});
   }();
   EXPECT_NE(md.find("Semantic forecast"), std::string::npos);
   EXPECT_NE(md.find("| oracle | full | semantic module | 100.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| oracle | full | semantic module, observed classes only | 100.0 |"), std::string::npos) << md;
   std::ifstream mj(o.out / "metrics.json");
   const auto j = nlohmann::json::parse(mj);
   EXPECT_DOUBLE_EQ(j["models"]["oracle"]["semantic_forecast"]["persistence"]["iou"]["car"][0].get<double>(),
                    15.0 / 21.0);
+  EXPECT_DOUBLE_EQ(j["models"]["oracle"]["semantic_forecast"]["model_observed"]["accuracy_all"].get<double>(), 1.0);
+  EXPECT_TRUE(j["models"]["oracle"]["semantic_forecast"].contains("persistence_latest"));
   EXPECT_FALSE(j["models"]["persistence"].contains("semantic_forecast"));
 }

@@ -25,6 +25,43 @@ TEST(ArgmaxLabels, PicksTheMostProbableClassAndTheLowerIdOnTies) {
   EXPECT_THROW(ogm::eval::argmaxLabels(nullptr, 1, 3, 2), ogm::core::Error);
 }
 
+TEST(ArgmaxLabels, FirstClassOneLeavesOutUnobserved) {
+  // the same planes: cell 1's tie between "unobserved" and class 1 now goes to class 1
+  const std::vector<float> p = {0.1f, 0.5f, 0.2f, 0.5f, 0.7f, 0.0f};
+  EXPECT_EQ(ogm::eval::argmaxLabels(p.data(), 1, 3, 2, 1), (std::vector<std::uint8_t>{2, 1}));
+  EXPECT_THROW(ogm::eval::argmaxLabels(p.data(), 1, 3, 2, 3), ogm::core::Error);
+}
+
+TEST(LatestObservedLabels, KeepsEachCellsMostRecentObservation) {
+  const std::vector<std::uint8_t> frames = {1, 0, 0, /**/ 0, 8, 0, /**/ 6, 0, 0};
+  EXPECT_EQ(ogm::eval::latestObservedLabels(frames.data(), 3, 3), (std::vector<std::uint8_t>{6, 8, 0}));
+  EXPECT_THROW(ogm::eval::latestObservedLabels(nullptr, 3, 3), ogm::core::Error);
+}
+
+TEST(SemanticAccumulator, ObservedClassScoresAgainstTheLatestObservation) {
+  SemanticAccumulator acc(spec2x2(), 1, LabelVariant::kFull);
+  // ground truth: unobserved, car, road, road; without "unobserved" the model says car, car,
+  // road, road; the latest observations: building, car, building, road
+  const std::vector<std::uint8_t> gt = {0, 1, 8, 8}, last = {0, 0, 8, 8}, pred = {0, 0, 8, 8};
+  const std::vector<std::uint8_t> pred_obs = {1, 1, 8, 8}, latest = {6, 1, 6, 8};
+  acc.add(gt.data(), last.data(), pred.data(), pred_obs.data(), latest.data());
+  auto s = acc.summary();
+  ASSERT_TRUE(s.has_observed_only);
+  EXPECT_DOUBLE_EQ(s.model.accuracy[0], 2.0 / 3.0);  // its "unobserved" at the car is a miss
+  EXPECT_DOUBLE_EQ(s.model_observed.accuracy[0], 1.0);
+  EXPECT_DOUBLE_EQ(s.persistence.iou[1][0], 0.0);                 // the last frame missed the car
+  EXPECT_DOUBLE_EQ(s.persistence_latest.accuracy[0], 2.0 / 3.0);  // the road cell seen as building
+  EXPECT_DOUBLE_EQ(s.persistence_latest.iou[1][0], 1.0);
+  EXPECT_DOUBLE_EQ(s.persistence_latest.iou[6][0], 0.0);
+  EXPECT_DOUBLE_EQ(s.persistence_latest.iou[8][0], 1.0 / 2.0);
+  // a sample added without them: the observed-class scores no longer cover every sample
+  acc.add(gt.data(), last.data(), pred.data());
+  EXPECT_FALSE(acc.summary().has_observed_only);
+  EXPECT_THROW(acc.add(gt.data(), last.data(), pred.data(), pred_obs.data(), nullptr), ogm::core::Error);
+  const std::vector<std::uint8_t> bad = {1, 12, 8, 8};  // id 12 at an observed cell
+  EXPECT_THROW(acc.add(gt.data(), last.data(), pred.data(), bad.data(), latest.data()), ogm::core::Error);
+}
+
 TEST(SemanticAccumulator, AccuracyAndIouOnObservedCellsOnly) {
   SemanticAccumulator acc(spec2x2(), 1, LabelVariant::kFull);
   // ground truth: unobserved, car, road, road; the model: car, car, car, road

@@ -114,6 +114,15 @@ class ResultsTables(unittest.TestCase):
         self.assertTrue(module.startswith("| " + self.rt.name("ours") + " | full | semantic module | 94.0 | 99.0 |"))
         self.assertIn("| 45.0 | 45.0 | 45.0 | 90.0 | 45.0 | 30.0 |", module)
         self.assertIn("| 64.0 | 69.0 | 74.0 |", held)
+        self.assertFalse(any("observed classes only" in line for line in t))  # a build without them
+        sf = doc["evaluations"][0]["models"]["ours"]["semantic_forecast"]
+        sf["model_observed"], sf["persistence_latest"] = scores(0.8), scores(0.7)
+        t = self.rt.block_semantic(doc, "test").splitlines()
+        self.assertEqual(len(t), 8)  # title, blank, header, rule, four forecasts
+        obs = next(line for line in t if "semantic module, observed classes only" in line)
+        latest = next(line for line in t if "latest observation of each cell held" in line)
+        self.assertIn("| 84.0 | 89.0 | 94.0 |", obs)
+        self.assertIn("| 74.0 | 79.0 | 84.0 |", latest)
 
     def test_is_missing_rows_and_builds_without_the_counts(self):
         doc = fixture()
