@@ -140,6 +140,9 @@ void validateModelConfig(const core::ModelConfig& c, const std::string& w) {
   core::variantFromName(c.label_variant);
   if (c.train.batch_size < 1) throw core::Error(w + ": train.batch_size must be >= 1");
   if (c.train.val_samples < 0) throw core::Error(w + ": train.val_samples must be >= 0");
+  if (c.train.class_weights != "none" && c.train.class_weights != "median_frequency")
+    throw core::Error(w + ": train.class_weights must be 'none' or 'median_frequency', got '" + c.train.class_weights +
+                      "'");
   if (c.train.min_dynamic_cells < 0)
     throw core::Error(w + ": train.min_dynamic_cells must be >= 0, got " + std::to_string(c.train.min_dynamic_cells));
   checkStage(c.train.stage1, w + ": train.stage1");
@@ -166,12 +169,14 @@ core::ModelConfig loadModelConfig(const std::filesystem::path& file) {
   read(file, root, "labels", c.label_variant);
   if (const YAML::Node t = root["train"]; t.IsDefined() && !t.IsNull()) {
     checkKeys(file, t, "train",
-              {"batch_size", "val_samples", "seed", "stage1", "stage2", "time_loss_weights", "min_dynamic_cells"});
+              {"batch_size", "val_samples", "seed", "stage1", "stage2", "time_loss_weights", "min_dynamic_cells",
+               "class_weights"});
     read(file, t, "batch_size", c.train.batch_size);
     read(file, t, "val_samples", c.train.val_samples);
     read(file, t, "seed", c.train.seed);
     read(file, t, "time_loss_weights", c.train.time_loss_weights);
     read(file, t, "min_dynamic_cells", c.train.min_dynamic_cells);
+    read(file, t, "class_weights", c.train.class_weights);
     readStage(file, t["stage1"], "train.stage1", c.train.stage1);
     readStage(file, t["stage2"], "train.stage2", c.train.stage2);
   }
@@ -200,6 +205,7 @@ nlohmann::json toJson(const core::ModelConfig& c) {
                         {"stage2", toJson(c.train.stage2)}}}};
   // only when set: the configs of checkpoints written before the key existed stay equal
   if (c.train.min_dynamic_cells != 0) j["train"]["min_dynamic_cells"] = c.train.min_dynamic_cells;
+  if (c.train.class_weights != "none") j["train"]["class_weights"] = c.train.class_weights;
   return j;
 }
 
@@ -220,6 +226,7 @@ core::ModelConfig modelConfigFromJson(const nlohmann::json& j) {
   get(t, "seed", c.train.seed);
   get(t, "time_loss_weights", c.train.time_loss_weights);
   if (t.contains("min_dynamic_cells")) get(t, "min_dynamic_cells", c.train.min_dynamic_cells);
+  if (t.contains("class_weights")) get(t, "class_weights", c.train.class_weights);
   c.train.stage1 = stageFromJson(t.at("stage1"));
   c.train.stage2 = stageFromJson(t.at("stage2"));
   validateModelConfig(c, "model config JSON");

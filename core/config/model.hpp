@@ -46,6 +46,10 @@ struct TrainConfig {
   /// least this many dynamic-mask cells in all [cells]; 0 = every training sequence.
   /// The original Double-Prong's subsampling to sequences with moving objects.
   int min_dynamic_cells = 0;
+  /// Semantic module's cross-entropy: "none" (the paper's plain categorical CE) or
+  /// "median_frequency" (each class weighted by median class frequency / its frequency
+  /// over the training split's SMGM cells, Eigen & Fergus 2015; a class-weighted mean).
+  std::string class_weights = "none";
   /// Per-frame loss weights of stage 1, one per frame; empty = ref code's default
   /// (0 on the first frame, 1/(frames-1) on the others).
   std::vector<float> time_loss_weights;

@@ -241,6 +241,7 @@ struct Model::Impl {
   double lr = 1e-4;
   static constexpr double kBeta1 = 0.9, kBeta2 = 0.999, kEps = 1e-8;
   std::vector<float> time_w;  // stage-1 time loss weights
+  Tensor class_w;             // [K] cross-entropy class weights (semantic; undefined = none)
 
   Tensor eogm(const Batch& b, int frames) const {
     check(b, frames);
@@ -308,7 +309,13 @@ struct Model::Impl {
   /// Semantic loss: categorical cross-entropy of Â_0, time-weighted in stage 1, mean
   /// over the predicted frames in stage 2.
   Tensor semLoss(const PredNetOut& o, const Tensor& onehot_t, Stage s) {
-    const Tensor ce = -(onehot_t * o.logp).sum(2).mean({0, 2, 3});  // [T]
+    Tensor ce;                // [T]
+    if (class_w.defined()) {  // class-weighted mean, as torch's CrossEntropyLoss(weight)
+      const Tensor w = (onehot_t * class_w.view({1, 1, -1, 1, 1})).sum(2);  // [B, T, H, W]
+      ce = -(w * (onehot_t * o.logp).sum(2)).sum({0, 2, 3}) / w.sum({0, 2, 3}).clamp_min(1e-12);
+    } else {
+      ce = -(onehot_t * o.logp).sum(2).mean({0, 2, 3});
+    }
     if (s == Stage::kNextFrame) return (ce * timeWeightTensor()).sum();
     const int e = cfg.extrap_start;
     return ce.narrow(0, e, cfg.frames - e).mean();
@@ -474,6 +481,21 @@ Forecast Model::predict(const Batch& b) {
 }
 
 void Model::setLearningRate(double lr) { impl_->lr = lr; }
+
+void Model::setClassWeights(const std::vector<float>& w) {
+  if (impl_->type != ModelType::kSemantic)
+    throw core::Error("setClassWeights: only a 'semantic' model has a cross-entropy");
+  if (w.empty()) {
+    impl_->class_w = Tensor();
+    return;
+  }
+  if (static_cast<int>(w.size()) != impl_->K)
+    throw core::Error("setClassWeights: " + std::to_string(w.size()) + " weights for " + std::to_string(impl_->K) +
+                      " classes");
+  for (float v : w)
+    if (!(v >= 0.0f) || !std::isfinite(v)) throw core::Error("setClassWeights: weight " + std::to_string(v));
+  impl_->class_w = torch::tensor(w, torch::kFloat32).to(impl_->device);
+}
 double Model::learningRate() const { return impl_->lr; }
 
 namespace {

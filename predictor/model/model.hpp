@@ -84,6 +84,9 @@ class Model {
   void loadOptimizerState(const std::vector<io::NamedTensor>& state);
   void resetOptimizer();
 
+  /// semantic only: per-class weights [K] of the cross-entropy (a class-weighted mean over
+  /// cells; empty = the plain mean). Training-only: not saved with the weights.
+  void setClassWeights(const std::vector<float>& weights);
   /// ours only: copy a trained semantic model's weights into the frozen semantic
   /// module. Throws core::Error if `semantic` is not a semantic model of the same K/sizes.
   void setSemanticModule(const Model& semantic);

@@ -61,7 +61,40 @@ struct Context {
   int& budget;  // epochs left in this run (-1 = unlimited)
   int epochs_run = 0;
   std::vector<std::size_t> pool;  // training sequences to draw from (train.min_dynamic_cells); empty = all
+  std::vector<float> class_w;     // the semantic phase's cross-entropy weights (train.class_weights)
+  nlohmann::json class_weights;   // and their record, for its log
 };
+
+/// train.class_weights = median_frequency (Eigen & Fergus 2015): w_c = median_c' f_c' / f_c
+/// with f_c the share of class c (the model's label variant, "unobserved" included) over
+/// every cell of every training frame; 0 for a class that never occurs.
+std::vector<float> medianFrequencyWeights(const io::DatasetReader& reader, const core::ModelConfig& cfg, int K,
+                                          nlohmann::json& record) {
+  const auto table = core::remapTable(core::variantFromName(cfg.label_variant));
+  std::vector<std::uint64_t> count(static_cast<std::size_t>(K), 0);
+  const std::size_t n = reader.size(io::Split::kTrain), batch = 64;
+  for (std::size_t first = 0; first < n; first += batch) {
+    const io::SampleBatch b = reader.read(io::Split::kTrain, first, std::min(batch, n - first), io::kFieldSmgm);
+    for (const std::uint8_t id : b.smgm) {
+      const std::uint8_t c = table[id];
+      if (c < K) ++count[c];
+    }
+  }
+  std::uint64_t total = 0;
+  for (auto c : count) total += c;
+  std::vector<double> present;
+  for (auto c : count)
+    if (c > 0) present.push_back(static_cast<double>(c) / static_cast<double>(total));
+  if (present.empty()) throw core::Error("train.class_weights: the training split has no SMGM cells");
+  std::sort(present.begin(), present.end());
+  const std::size_t m = present.size();
+  const double median = m % 2 ? present[m / 2] : 0.5 * (present[m / 2 - 1] + present[m / 2]);
+  std::vector<float> w(static_cast<std::size_t>(K), 0.0f);
+  for (std::size_t c = 0; c < w.size(); ++c)
+    if (count[c] > 0) w[c] = static_cast<float>(median * static_cast<double>(total) / static_cast<double>(count[c]));
+  record = {{"method", "median_frequency"}, {"cells", count}, {"weights", w}};
+  return w;
+}
 
 /// The training sequences whose predicted frames hold at least `min_cells` dynamic-mask
 /// cells (train.min_dynamic_cells), in file order.
@@ -178,8 +211,10 @@ bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::stri
     best_out = st.best_val;
     return true;
   }
+  if (model.type() == ModelType::kSemantic) model.setClassWeights(ctx.class_w);  // fresh or resumed
 
   const std::size_t n_train = ctx.reader.size(io::Split::kTrain);
+  if (model.type() == ModelType::kSemantic && !ctx.class_weights.is_null()) log["class_weights"] = ctx.class_weights;
   if (!ctx.pool.empty())  // what train.min_dynamic_cells left to draw from
     log["train_sequences"] = {{"used", ctx.pool.size()}, {"of", n_train}};
   const std::size_t n_val_all = ctx.reader.size(io::Split::kVal);
@@ -339,7 +374,7 @@ TrainResult train(const TrainOptions& o) {
   meta.provenance = o.provenance;
 
   int budget = o.max_epochs;
-  Context ctx{o, reader, meta.train_data_hash, budget, 0, {}};
+  Context ctx{o, reader, meta.train_data_hash, budget, 0, {}, {}, {}};
   if (o.cfg.train.min_dynamic_cells > 0) ctx.pool = dynamicPool(reader, o.cfg, data_name);
   TrainResult res;
   res.checkpoint = o.out;
@@ -358,6 +393,11 @@ TrainResult train(const TrainOptions& o) {
   Model model(o.type, o.cfg, K, o.device);
   checkCompatible(model, meta, attrs, o.out.string(), data_name);
   double best = 0;
+  // A semantic module trained in this run gets the configured cross-entropy weights.
+  const bool trains_semantic =
+      o.type == ModelType::kSemantic || (o.type == ModelType::kOurs && o.semantic_ckpt.empty() && o.init_ckpt.empty());
+  if (trains_semantic && o.cfg.train.class_weights == "median_frequency")
+    ctx.class_w = medianFrequencyWeights(reader, o.cfg, K, ctx.class_weights);
 
   // --init (fine-tuning): the trained weights replace the seeded initialisation; the
   // optimizer stays fresh. A resumed run ignores it (its .last.h5 holds newer weights).

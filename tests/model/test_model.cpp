@@ -198,6 +198,43 @@ TEST(Model, SemanticOutputSumsToOnePerCell) {
     }
 }
 
+TEST(Model, ClassWeightedCrossEntropyIsAWeightedMean) {
+  auto cfg = tinyConfig();
+  Model m(ModelType::kSemantic, cfg, 12);
+  const auto b = test::syntheticModelBatch(2, 16, 9);
+  std::vector<float> w(12, 1.0f);
+  w[0] = 0.5f;
+  w[1] = 20.0f;  // the synthetic cars
+  m.setClassWeights(w);
+  // Stage 2's loss by hand from the module's own forecast (the same recursive pass):
+  // per predicted frame sum_cells w_y (-log p_y) / sum_cells w_y, then the mean over frames.
+  const auto f = m.predict(b);
+  const std::size_t cells = 16 * 16, K = 12;
+  double expected = 0;
+  for (int p = 0; p < f.frames; ++p) {
+    double num = 0, den = 0;
+    for (int s = 0; s < b.n; ++s)
+      for (std::size_t c = 0; c < cells; ++c) {
+        const std::size_t y = b.smgm[(static_cast<std::size_t>(s) * 20 + 5 + static_cast<std::size_t>(p)) * cells + c];
+        const double prob = f.smgm[((static_cast<std::size_t>(s) * f.frames + p) * K + y) * cells + c];
+        num += w[y] * -std::log(prob);
+        den += w[y];
+      }
+    expected += num / den / f.frames;
+  }
+  EXPECT_NEAR(m.loss(b, Stage::kRecursive), expected, 1e-5 * expected);
+  const double weighted = m.loss(b, Stage::kNextFrame);
+  m.setClassWeights(std::vector<float>(12, 2.5f));  // equal weights: the plain mean
+  const double equal = m.loss(b, Stage::kNextFrame);
+  m.setClassWeights({});
+  EXPECT_NEAR(equal, m.loss(b, Stage::kNextFrame), 1e-6 * equal);
+  EXPECT_NE(weighted, equal);
+  EXPECT_THROW(m.setClassWeights(std::vector<float>(5, 1.0f)), core::Error);
+  EXPECT_THROW(m.setClassWeights(std::vector<float>(12, -1.0f)), core::Error);
+  Model p(ModelType::kPrednet, cfg, 12);
+  EXPECT_THROW(p.setClassWeights(std::vector<float>(12, 1.0f)), core::Error);
+}
+
 TEST(Model, SemanticModuleFrozenDuringOccupancyTraining) {
   auto cfg = tinyConfig();
   Model sem(ModelType::kSemantic, cfg, 12);

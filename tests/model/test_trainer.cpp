@@ -272,6 +272,33 @@ TEST(Trainer, MinDynamicCellsDrawsOnlyTheSequencesWithMovingObjects) {
   EXPECT_FALSE(fs::exists(d / "none.h5"));
 }
 
+TEST(Trainer, MedianFrequencyClassWeightsFromTheTrainingSplit) {
+  const fs::path d = tmpDir("class_weights");
+  auto o = opts(dataset(), d / "sem.h5", model::ModelType::kSemantic);
+  o.cfg.train.class_weights = "median_frequency";
+  o.cfg.train.stage2.epochs = 0;
+  ASSERT_TRUE(model::train(o).finished);
+  // the synthetic SMGMs hold unobserved (0), car (1) and road (8) cells only
+  io::DatasetReader reader(dataset());
+  const auto b = reader.read(io::Split::kTrain, 0, reader.size(io::Split::kTrain), io::kFieldSmgm);
+  std::vector<double> n(12, 0.0);
+  for (auto id : b.smgm) n[id] += 1;
+  std::vector<double> f = {n[0], n[1], n[8]};
+  std::sort(f.begin(), f.end());  // median of the three present classes' counts
+  std::ifstream lf(d / "sem.log.json");
+  const auto log = nlohmann::json::parse(lf);
+  const auto w = log.at("class_weights").at("weights").get<std::vector<float>>();
+  ASSERT_EQ(w.size(), 12u);
+  for (int c : {0, 1, 8}) EXPECT_NEAR(w[static_cast<std::size_t>(c)], f[1] / n[static_cast<std::size_t>(c)], 1e-5);
+  EXPECT_EQ(w[6], 0.0f);  // building never occurs
+  EXPECT_GT(w[1], w[8]);  // cars are rarer than road
+  // the config round-trips through the checkpoint; an unknown method is refused
+  EXPECT_EQ(io::readCheckpoint(d / "sem.h5").header.at("config").at("train").at("class_weights"), "median_frequency");
+  o.cfg.train.class_weights = "inverse";
+  EXPECT_NE(errorOf([&] { model::train(o); }).find("train.class_weights must be 'none' or 'median_frequency'"),
+            std::string::npos);
+}
+
 TEST(Trainer, DoubleProngTrainsAndPredicts) {
   const fs::path d = tmpDir("dp");
   auto o = opts(dataset(), d / "dp.h5", model::ModelType::kDoubleProng);
