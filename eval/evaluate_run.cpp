@@ -166,6 +166,10 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
     auto work = [&](int t) {
       for (std::size_t i = static_cast<std::size_t>(t); i < count; i += static_cast<std::size_t>(threads)) {
         const float* seq = b.eogm.data() + i * static_cast<std::size_t>(frames) * frame;
+        const std::uint8_t* smgm =
+            any_semantic ? b.smgm.data() + i * static_cast<std::size_t>(frames) * cells : nullptr;
+        // the latest observation of each cell, one per sample for every model that forecasts SMGMs
+        const auto latest = any_semantic ? latestObservedLabels(smgm, obs, cells) : std::vector<std::uint8_t>{};
         SampleView v;
         v.gt_eogm = seq + static_cast<std::size_t>(obs) * frame;
         v.dynamic_mask = b.dynamic_mask.data() + (i * static_cast<std::size_t>(frames) + obs) * cells;
@@ -185,8 +189,6 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
           v.pred_eogm = preds[si][i].data();
           s.acc[static_cast<std::size_t>(t)].add(v);
           if (s.sem_classes > 0) {
-            const std::uint8_t* smgm = b.smgm.data() + i * static_cast<std::size_t>(frames) * cells;
-            const auto latest = latestObservedLabels(smgm, obs, cells);
             s.sem[static_cast<std::size_t>(t)].add(smgm + static_cast<std::size_t>(obs) * cells,
                                                    smgm + static_cast<std::size_t>(obs - 1) * cells,
                                                    labels[si][i].data(), labels_observed[si][i].data(), latest.data());

@@ -65,6 +65,15 @@ struct Context {
   nlohmann::json class_weights;   // and their record, for its log
 };
 
+/// Calls fn(index of the batch's first sequence, batch) over the whole training split, read
+/// in batches of 64 with only `fields`.
+template <typename Fn>
+void forEachTrainBatch(const io::DatasetReader& reader, unsigned fields, Fn&& fn) {
+  const std::size_t n = reader.size(io::Split::kTrain), batch = 64;
+  for (std::size_t first = 0; first < n; first += batch)
+    fn(first, reader.read(io::Split::kTrain, first, std::min(batch, n - first), fields));
+}
+
 /// train.class_weights = median_frequency (Eigen & Fergus 2015): w_c = median_c' f_c' / f_c
 /// with f_c the share of class c (the model's label variant, "unobserved" included) over
 /// every cell of every training frame; 0 for a class that never occurs.
@@ -72,14 +81,12 @@ std::vector<float> medianFrequencyWeights(const io::DatasetReader& reader, const
                                           nlohmann::json& record) {
   const auto table = core::remapTable(core::variantFromName(cfg.label_variant));
   std::vector<std::uint64_t> count(static_cast<std::size_t>(K), 0);
-  const std::size_t n = reader.size(io::Split::kTrain), batch = 64;
-  for (std::size_t first = 0; first < n; first += batch) {
-    const io::SampleBatch b = reader.read(io::Split::kTrain, first, std::min(batch, n - first), io::kFieldSmgm);
+  forEachTrainBatch(reader, io::kFieldSmgm, [&](std::size_t, const io::SampleBatch& b) {
     for (const std::uint8_t id : b.smgm) {
       const std::uint8_t c = table[id];
       if (c < K) ++count[c];
     }
-  }
+  });
   std::uint64_t total = 0;
   for (auto c : count) total += c;
   std::vector<double> present;
@@ -100,10 +107,8 @@ std::vector<float> medianFrequencyWeights(const io::DatasetReader& reader, const
 /// cells (train.min_dynamic_cells), in file order.
 std::vector<std::size_t> dynamicPool(const io::DatasetReader& reader, const core::ModelConfig& cfg,
                                      const std::string& data_name) {
-  const std::size_t n = reader.size(io::Split::kTrain), batch = 64;
   std::vector<std::size_t> keep;
-  for (std::size_t first = 0; first < n; first += batch) {
-    const io::SampleBatch b = reader.read(io::Split::kTrain, first, std::min(batch, n - first), io::kFieldDynamicMask);
+  forEachTrainBatch(reader, io::kFieldDynamicMask, [&](std::size_t first, const io::SampleBatch& b) {
     const std::size_t cells = b.cells(), T = static_cast<std::size_t>(b.frames);
     for (std::size_t i = 0; i < b.count; ++i) {
       const auto* m = b.dynamic_mask.data() + (i * T + static_cast<std::size_t>(cfg.extrap_start)) * cells;
@@ -111,7 +116,7 @@ std::vector<std::size_t> dynamicPool(const io::DatasetReader& reader, const core
                                        [](std::uint8_t x) { return x != 0; });
       if (count >= cfg.train.min_dynamic_cells) keep.push_back(first + i);
     }
-  }
+  });
   if (keep.empty())
     throw core::Error(data_name + ": no training sequence has train.min_dynamic_cells = " +
                       std::to_string(cfg.train.min_dynamic_cells) + " dynamic cells in its predicted frames");
@@ -417,32 +422,29 @@ TrainResult train(const TrainOptions& o) {
 
   if (o.type == ModelType::kOurs) {
     nlohmann::json sem_info;
-    Model sem(ModelType::kSemantic, o.cfg, K, o.device);
     if (o.semantic_ckpt.empty() && !init_info.is_null()) {
       // fine-tuning ours: the semantic module came with --init's weights and stays frozen
-      nlohmann::json h = init_header;
-      h["semantic_module"] = init_info;
-      h["semantic_module"]["module_of"] = "init";  // the file is an ours checkpoint
-      const PhaseFiles of{o.out, sibling(o.out, ".last.h5"), sibling(o.out, ".log.json")};
-      const bool fin = trainPhase(ctx, model, of, "ours", meta, h, best);
-      return finish(fin, best);
-    }
-    if (!o.semantic_ckpt.empty()) {
-      LoadedModel lm = loadModel(o.semantic_ckpt, ModelType::kSemantic, o.device);
-      if (lm.model.config().label_variant != o.cfg.label_variant)
-        throw core::Error(o.semantic_ckpt.string() + ": semantic module uses label variant '" +
-                          lm.model.config().label_variant + "', the config '" + o.cfg.label_variant + "'");
-      checkCompatible(lm.model, lm.meta, attrs, o.semantic_ckpt.string(), data_name);
-      sem = std::move(lm.model);
-      sem_info = {{"file", fs::absolute(o.semantic_ckpt).string()}, {"hash", io::sha256File(o.semantic_ckpt)}};
+      sem_info = init_info;
+      sem_info["module_of"] = "init";  // the file is an ours checkpoint
     } else {
-      const PhaseFiles sf = files(".semantic");
-      double sbest = 0;
-      if (!trainPhase(ctx, sem, sf, "semantic", meta, {}, sbest)) return finish(false, sbest);
-      sem = std::move(loadModel(sf.best, ModelType::kSemantic, o.device).model);
-      sem_info = {{"file", fs::absolute(sf.best).string()}, {"hash", io::sha256File(sf.best)}};
+      Model sem(ModelType::kSemantic, o.cfg, K, o.device);
+      if (!o.semantic_ckpt.empty()) {
+        LoadedModel lm = loadModel(o.semantic_ckpt, ModelType::kSemantic, o.device);
+        if (lm.model.config().label_variant != o.cfg.label_variant)
+          throw core::Error(o.semantic_ckpt.string() + ": semantic module uses label variant '" +
+                            lm.model.config().label_variant + "', the config '" + o.cfg.label_variant + "'");
+        checkCompatible(lm.model, lm.meta, attrs, o.semantic_ckpt.string(), data_name);
+        sem = std::move(lm.model);
+        sem_info = {{"file", fs::absolute(o.semantic_ckpt).string()}, {"hash", io::sha256File(o.semantic_ckpt)}};
+      } else {
+        const PhaseFiles sf = files(".semantic");
+        double sbest = 0;
+        if (!trainPhase(ctx, sem, sf, "semantic", meta, {}, sbest)) return finish(false, sbest);
+        sem = std::move(loadModel(sf.best, ModelType::kSemantic, o.device).model);
+        sem_info = {{"file", fs::absolute(sf.best).string()}, {"hash", io::sha256File(sf.best)}};
+      }
+      model.setSemanticModule(sem);
     }
-    model.setSemanticModule(sem);
     nlohmann::json h = init_header;
     h["semantic_module"] = sem_info;
     const PhaseFiles of{o.out, sibling(o.out, ".last.h5"), sibling(o.out, ".log.json")};
