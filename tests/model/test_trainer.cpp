@@ -1,10 +1,12 @@
 // model::train and model::predictSplit on small synthetic datasets: resume equals an
 // uninterrupted run, ours trains and freezes its semantic module, bad input refused.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <vector>
 
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
@@ -22,10 +24,23 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// ctest runs each test in its own process, two at a time: every folder, the shared
+// dataset's included, carries the process id so no test removes another's files; all
+// of them go when the process exits.
+struct ProcessDirs {
+  std::vector<fs::path> dirs;
+  ~ProcessDirs() {
+    std::error_code ec;
+    for (const auto& d : dirs) fs::remove_all(d, ec);
+  }
+};
+
 fs::path tmpDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("ogm_test_trainer_" + name);
+  static ProcessDirs created;
+  const fs::path d = fs::temp_directory_path() / ("ogm_test_trainer_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
+  created.dirs.push_back(d);
   return d;
 }
 
