@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -12,14 +13,17 @@
 #include "core/error.hpp"
 #include "eval/evaluate_run.hpp"
 #include "io/atomic.hpp"
+#include "io/checkpoint.hpp"
 #include "pipeline/provenance.hpp"
+#include "predictor/model/model.hpp"
 #include "predictor/model/predict_run.hpp"
 
 namespace ogm::app {
 namespace {
 
 struct Args {
-  std::string data, out, split = "test", baselines = "persistence,constant_velocity", device = "cpu";
+  std::string data, out, split = "test", baselines = "persistence,constant_velocity", device = "cpu",
+                         semantic_inputs = "model";
   std::vector<std::string> models, preds;
   std::vector<std::size_t> qualitative_samples;
   std::size_t max_samples = 0;
@@ -69,6 +73,11 @@ const bool registered = registerCommand(
                       "p(O) above which a predicted cell keeps an object (must exceed 0.5)")
            ->capture_default_str();
        sub.add_option("--device", a->device, "Device for --model inference: cpu or cuda")->capture_default_str();
+       sub.add_option("--semantic-inputs", a->semantic_inputs,
+                      "Comma-separated semantic inputs each 'ours' --model is scored with (a row each, named "
+                      "MODEL-INPUT-semantics but for 'model'): model, persistence (latest observed class), oracle "
+                      "(true future SMGM)")
+           ->capture_default_str();
        return [a] {
          eval::EvaluateOptions o;
          o.data = a->data;
@@ -95,8 +104,23 @@ const bool registered = registerCommand(
                                                   (std::filesystem::path(a->out).filename().string() + ".predictions"));
            std::filesystem::create_directories(tmp->tmp());
          }
-         for (std::size_t i = 0; i < a->models.size(); ++i) {
-           const std::filesystem::path ckpt = a->models[i];
+         // --semantic-inputs: every input but 'model' applies to ours checkpoints only
+         const auto inputs = splitList(a->semantic_inputs);
+         if (inputs.empty()) throw core::Error("--semantic-inputs: empty list");
+         for (const auto& s : inputs) model::semanticInputFromName(s);     // refuse unknown names first
+         std::vector<std::pair<std::filesystem::path, std::string>> runs;  // checkpoint, semantic input
+         for (const auto& ckpt : a->models) {
+           const bool ours = io::readCheckpointHeader(ckpt).value("model_type", "") == "ours";
+           for (const auto& s : inputs)
+             if (s == "model" || ours) runs.emplace_back(ckpt, s);
+         }
+         for (const auto& s : inputs)
+           if (s != "model" && std::none_of(runs.begin(), runs.end(), [&](const auto& r) { return r.second == s; }))
+             throw core::Error("--semantic-inputs " + s + ": no --model is an 'ours' checkpoint");
+         for (std::size_t i = 0; i < runs.size(); ++i) {
+           const std::filesystem::path ckpt = runs[i].first;
+           const std::string& sem_in = runs[i].second;
+           const std::string name = ckpt.stem().string() + (sem_in == "model" ? "" : "-" + sem_in + "-semantics");
            model::PredictOptions po;
            po.model = ckpt;
            po.data = a->data;
@@ -104,14 +128,17 @@ const bool registered = registerCommand(
            po.max_samples = a->max_samples;  // only what is scored
            po.device = a->device;
            po.threads = a->threads;
+           po.semantic_input = sem_in;
            po.provenance = pipeline::provenance();
-           po.out = tmp->tmp() / (std::to_string(i) + "_" + ckpt.stem().string() + ".h5");
+           po.out = tmp->tmp() / (std::to_string(i) + "_" + name + ".h5");
            po.progress = [&](std::size_t d, std::size_t t) {
              progress(("evaluate: predicting " + ckpt.filename().string()).c_str(), d, t);
            };
            spdlog::debug("predicting {} with {}", a->data, ckpt.string());
            const auto r = model::predictSplit(po);
-           o.predictions.push_back({po.out, ckpt.stem().string(), "model", ckpt.string(), r.mean_latency_ms});
+           o.predictions.push_back({po.out, name, "model",
+                                    ckpt.string() + (sem_in == "model" ? "" : " (semantic input: " + sem_in + ")"),
+                                    r.mean_latency_ms});
          }
          for (const auto& p : a->preds) o.predictions.push_back({p, "", "pred", p, -1});
          const auto r = eval::evaluateRun(o);

@@ -13,7 +13,7 @@ namespace ogm::app {
 namespace {
 
 struct Args {
-  std::string model, data, split = "test", out, device = "cpu";
+  std::string model, data, split = "test", out, device = "cpu", semantic_input = "model";
   int threads = 2;
 };
 
@@ -29,6 +29,10 @@ const bool registered = registerCommand(
            ->required();
        sub.add_option("--threads", a->threads, "Torch threads (0 = all cores)")->capture_default_str();
        sub.add_option("--device", a->device, "cpu or cuda")->capture_default_str();
+       sub.add_option("--semantic-input", a->semantic_input,
+                      "ours only, an analysis of the semantic pathway: what enters R_0 instead of the semantic "
+                      "module's forecast: model, persistence (latest observed class) or oracle (true future SMGM)")
+           ->capture_default_str();
        return [a] {
          model::PredictOptions o;
          o.model = a->model;
@@ -37,6 +41,7 @@ const bool registered = registerCommand(
          o.out = a->out;
          o.device = a->device;
          o.threads = a->threads;
+         o.semantic_input = a->semantic_input;
          o.provenance = pipeline::provenance();
          const bool tty = ::isatty(2) && spdlog::get_level() <= spdlog::level::info;
          o.progress = [tty](std::size_t d, std::size_t t) {

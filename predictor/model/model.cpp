@@ -445,10 +445,35 @@ double Model::loss(const Batch& b, Stage s) {
   return impl_->lossOf(b, s).item<double>();
 }
 
-Forecast Model::predict(const Batch& b) {
+std::string semanticInputName(SemanticInput s) {
+  switch (s) {
+    case SemanticInput::kModel:
+      return "model";
+    case SemanticInput::kPersistence:
+      return "persistence";
+    case SemanticInput::kOracle:
+      return "oracle";
+  }
+  return "model";
+}
+
+SemanticInput semanticInputFromName(const std::string& name) {
+  for (SemanticInput s : {SemanticInput::kModel, SemanticInput::kPersistence, SemanticInput::kOracle})
+    if (semanticInputName(s) == name) return s;
+  throw core::Error("unknown semantic input '" + name + "' (expected model, persistence or oracle)");
+}
+
+Forecast Model::predict(const Batch& b, SemanticInput semantic_input) {
   auto& m = *impl_;
   torch::InferenceMode im;
   const int T = m.cfg.frames, e = m.cfg.extrap_start, P = T - e;
+  if (semantic_input != SemanticInput::kModel && m.type != ModelType::kOurs)
+    throw core::Error("predict: semantic input '" + semanticInputName(semantic_input) +
+                      "' replaces the semantic module of an 'ours' model; this model is '" + modelTypeName(m.type) +
+                      "'");
+  if (semantic_input == SemanticInput::kOracle && b.frames < T)
+    throw core::Error("predict: semantic input 'oracle' needs all " + std::to_string(T) + " frames of the batch, got " +
+                      std::to_string(b.frames));
   Forecast out;
   out.n = b.n;
   out.frames = P;
@@ -461,10 +486,26 @@ Forecast Model::predict(const Batch& b) {
   };
   // Only the observed frames are given; later inputs are the models' own predictions.
   Tensor sem;
-  if (hasSemantics()) {
+  if (semantic_input == SemanticInput::kOracle) {
+    sem = m.onehot(b, T);
+  } else if (semantic_input == SemanticInput::kPersistence) {
+    // step t sees the latest non-unobserved class of frames 0 .. min(t, e) - 1
+    const Tensor obs = m.onehot(b, e);  // [n, e, K, H, W]
+    std::vector<Tensor> steps;
+    Tensor held = torch::zeros_like(obs.select(1, 0));
+    held.select(1, 0).fill_(1.0f);  // unobserved until a frame says otherwise
+    for (int t = 0; t < T; ++t) {
+      steps.push_back(held);
+      if (t < e) {
+        const Tensor seen = (obs.select(1, t).select(1, 0) < 0.5f).unsqueeze(1);  // [n, 1, H, W]
+        held = torch::where(seen, obs.select(1, t), held);
+      }
+    }
+    sem = torch::stack(steps, 1);
+  } else if (hasSemantics()) {
     sem = m.semantic->forward(m.onehot(b, e), {}, T, e, false).pred;
-    out.smgm = toVec(sem.narrow(1, e, P));
   }
+  if (sem.defined()) out.smgm = toVec(sem.narrow(1, e, P));
   auto pad = [&](const Tensor& x) {  // frames >= e are never read (extrapolation); shape only
     return torch::cat({x, torch::zeros({x.size(0), T - e, x.size(2), x.size(3), x.size(4)}, x.options())}, 1);
   };

@@ -23,6 +23,19 @@ std::string modelTypeName(ModelType t);
 /// Inverse of modelTypeName; throws core::Error naming the value otherwise.
 ModelType modelTypeFromName(const std::string& name);
 
+/// What enters R_0 of ours' occupancy module at step t. kModel is the paper's model;
+/// the others replace the semantic module's forecast to measure the pathway (how much
+/// better semantics would change the eOGM forecast of the same occupancy module):
+///   kModel        the frozen semantic module's forecast of frame t
+///   kPersistence  one-hot of each cell's latest observed class in the observed frames
+///                 before t (class 0, unobserved, where there is none)
+///   kOracle       one-hot of the true SMGM of frame t (needs every frame of the batch)
+enum class SemanticInput { kModel, kPersistence, kOracle };
+/// "model" | "persistence" | "oracle".
+std::string semanticInputName(SemanticInput s);
+/// Inverse of semanticInputName; throws core::Error naming the value otherwise.
+SemanticInput semanticInputFromName(const std::string& name);
+
 /// Stage 1: next-frame prediction (the ref code's error mode; the input is always the
 /// observed frame). Stage 2: recursive prediction (from extrap_start on the input is
 /// the previous prediction), loss on the predicted frames only.
@@ -69,8 +82,10 @@ class Model {
   double trainStep(const Batch& b, Stage s);
   /// The loss without updating (validation).
   double loss(const Batch& b, Stage s);
-  /// Predict from the first extrap_start frames of b (later frames, if any, unused).
-  Forecast predict(const Batch& b);
+  /// Predict from the first extrap_start frames of b (later frames unused, except the
+  /// SMGMs by SemanticInput::kOracle). A semantic input other than kModel is for ours
+  /// only (core::Error otherwise); the Forecast's smgm is then that input.
+  Forecast predict(const Batch& b, SemanticInput semantic_input = SemanticInput::kModel);
 
   void setLearningRate(double lr);
   double learningRate() const;

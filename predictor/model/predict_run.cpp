@@ -15,10 +15,14 @@ namespace ogm::model {
 PredictResult predictSplit(const PredictOptions& o) {
   setThreads(o.threads);
   const io::Split split = io::splitFromName(o.split);
+  const SemanticInput sem_in = semanticInputFromName(o.semantic_input);
   LoadedModel lm = loadModel(o.model, std::nullopt, o.device);
   Model& m = lm.model;
   if (!m.hasOccupancy())
     throw core::Error(o.model.string() + ": a 'semantic' model predicts no eOGMs; use an 'ours' checkpoint");
+  if (sem_in != SemanticInput::kModel && m.type() != ModelType::kOurs)
+    throw core::Error(o.model.string() + ": semantic input '" + o.semantic_input +
+                      "' applies to 'ours' checkpoints only; this one is '" + modelTypeName(m.type()) + "'");
   io::DatasetReader reader(o.data);
   const std::string data_name = o.data.string();
   checkCompatible(m, lm.meta, reader.attributes(), o.model.string(), data_name);
@@ -36,7 +40,9 @@ PredictResult predictSplit(const PredictOptions& o) {
   info.observed_frames = m.config().extrap_start;
   info.predicted_frames = m.config().predicted();
   info.grid = reader.attributes().grid;
-  info.provenance_json = o.provenance.dump();
+  nlohmann::json prov = o.provenance;
+  if (sem_in != SemanticInput::kModel) prov["semantic_input"] = o.semantic_input;
+  info.provenance_json = prov.dump();
   io::PredictionWriter w(o.out, info);
 
   unsigned fields = io::kFieldEogm;
@@ -47,7 +53,7 @@ PredictResult predictSplit(const PredictOptions& o) {
   for (std::size_t i = 0; i < n; ++i) {
     Batch b = toModelBatch(reader.read(split, i, 1, fields), m, o.split, {i}, data_name);
     const auto t0 = std::chrono::steady_clock::now();
-    const Forecast f = m.predict(b);
+    const Forecast f = m.predict(b, sem_in);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     total_ms += ms;
     w.append(f.eogm.data(), f.smgm.empty() ? nullptr : f.smgm.data(), static_cast<float>(ms));

@@ -16,6 +16,9 @@ struct PredictOptions {
   std::size_t max_samples = 0;  ///< predict only the first N samples of the split (0 = all)
   std::string device = "cpu";
   int threads = 0;  ///< <= 0 = all cores
+  /// ours only: what enters R_0 instead of the semantic module's forecast (model.hpp,
+  /// SemanticInput): "model" (the paper's model), "persistence" or "oracle".
+  std::string semantic_input = "model";
   nlohmann::json provenance = nlohmann::json::object();
   std::function<void(std::size_t done, std::size_t total)> progress;
 };

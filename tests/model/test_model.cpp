@@ -184,6 +184,55 @@ TEST(Model, ExtrapolationLagMatchesReferenceCode) {
   EXPECT_NE(m.predict(b2).eogm, f.eogm);
 }
 
+TEST(Model, SemanticInputReplacesTheSemanticForecastOfOursOnly) {
+  model::setThreads(1);
+  const auto cfg = tinyConfig();
+  const int T = cfg.frames, e = cfg.extrap_start, P = T - e, K = 12, cells = 16 * 16;
+  auto b = test::syntheticModelBatch(1, 16, 11);
+  for (int c = 0; c < cells; c += 7) b.smgm[static_cast<std::size_t>((e - 1) * cells + c)] = 0;  // occluded last
+  Model m(ModelType::kOurs, cfg, K);
+  const auto fm = m.predict(b, model::SemanticInput::kModel);
+  EXPECT_EQ(fm.eogm, m.predict(b).eogm);
+  const auto fo = m.predict(b, model::SemanticInput::kOracle);
+  const auto fp = m.predict(b, model::SemanticInput::kPersistence);
+  // oracle: one-hot of the true SMGM of each predicted frame
+  auto at = [&](const std::vector<float>& v, int p, int k, int c) {
+    return v[static_cast<std::size_t>((p * K + k) * cells + c)];
+  };
+  auto id = [&](int t, int c) { return static_cast<int>(b.smgm[static_cast<std::size_t>(t * cells + c)]); };
+  for (int p = 0; p < P; ++p)
+    for (int c = 0; c < cells; ++c)
+      for (int k = 0; k < K; ++k) ASSERT_EQ(at(fo.smgm, p, k, c), id(e + p, c) == k ? 1.0f : 0.0f);
+  // persistence: each cell's latest observed (non-zero) class of frames 0 .. e-1, held
+  int held_cells = 0;
+  for (int c = 0; c < cells; ++c) {
+    int last = 0;
+    for (int t = 0; t < e; ++t)
+      if (id(t, c) != 0) last = id(t, c);
+    held_cells += last != 0 && id(e - 1, c) == 0;  // seen earlier, unobserved in the last frame
+    for (int p = 0; p < P; ++p)
+      for (int k = 0; k < K; ++k) ASSERT_EQ(at(fp.smgm, p, k, c), last == k ? 1.0f : 0.0f) << c;
+  }
+  EXPECT_GT(held_cells, 0);  // the case where persistence differs from the last frame occurs
+  // the semantic input reaches R_0: each one changes the eOGM forecast
+  EXPECT_NE(fo.eogm, fm.eogm);
+  EXPECT_NE(fp.eogm, fm.eogm);
+  EXPECT_NE(fp.eogm, fo.eogm);
+  // only the oracle reads the future SMGMs
+  for (int c = 0; c < cells; ++c) b.smgm[static_cast<std::size_t>((T - 1) * cells + c)] = 3;
+  EXPECT_NE(m.predict(b, model::SemanticInput::kOracle).eogm, fo.eogm);
+  EXPECT_EQ(m.predict(b, model::SemanticInput::kPersistence).eogm, fp.eogm);
+  EXPECT_EQ(m.predict(b).eogm, fm.eogm);
+  // refused: another model type, an oracle without the future frames, an unknown name
+  Model pn(ModelType::kPrednet, cfg, K);
+  EXPECT_THROW(pn.predict(b, model::SemanticInput::kOracle), core::Error);
+  auto short_b = test::syntheticModelBatch(1, 16, 11, e);
+  EXPECT_THROW(m.predict(short_b, model::SemanticInput::kOracle), core::Error);
+  EXPECT_NO_THROW(m.predict(short_b, model::SemanticInput::kPersistence));
+  EXPECT_EQ(model::semanticInputFromName("oracle"), model::SemanticInput::kOracle);
+  EXPECT_THROW(model::semanticInputFromName("truth"), core::Error);
+}
+
 TEST(Model, SemanticOutputSumsToOnePerCell) {
   auto cfg = tinyConfig();
   Model m(ModelType::kSemantic, cfg, 12);

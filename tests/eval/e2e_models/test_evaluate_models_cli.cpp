@@ -74,3 +74,43 @@ TEST(EvaluateCli, TinyModelsEndToEnd) {
   EXPECT_NE(r.out.find("grid"), std::string::npos) << r.out;
   fs::remove_all(out);
 }
+
+// --semantic-inputs: ours is scored once per semantic input, other models once.
+TEST(EvaluateCli, SemanticInputsScoreOursWithItsSemanticForecastReplaced) {
+  const fs::path dir = OGM_TINY_MODEL_DIR;
+  if (!fs::exists(dir / "ours.h5")) GTEST_SKIP() << "run through ctest: needs the tiny_model fixture in " << dir;
+  const auto out = fs::path(OGM_BINARY_DIR) / "test-evaluate-semantic-inputs";
+  fs::remove_all(out);
+  const std::string data = " --data " + (dir / "data.h5").string();
+  const std::string models = " --model " + (dir / "ours.h5").string() + " --model " + (dir / "prednet.h5").string();
+  auto r = run("--quiet evaluate" + data + models +
+               " --semantic-inputs model,persistence,oracle --max-samples 2 --baselines none --threads 1"
+               " --qualitative 0 --out " +
+               out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream f(out / "metrics.json");
+  const auto j = nlohmann::json::parse(f);
+  for (const char* m : {"ours", "ours-persistence-semantics", "ours-oracle-semantics", "prednet"})
+    ASSERT_TRUE(j["models"].contains(m)) << m;
+  EXPECT_EQ(j["models"].size(), 4u);  // no prednet-*-semantics rows
+  // the oracle's semantic "forecast" is the truth: every observed cell right at every step
+  for (const auto& a : j["models"]["ours-oracle-semantics"]["semantic_forecast"]["model"]["accuracy"])
+    EXPECT_DOUBLE_EQ(a.get<double>(), 1.0);
+  EXPECT_NE(j["models"]["ours"]["mse"]["mean"], j["models"]["ours-oracle-semantics"]["mse"]["mean"]);
+  fs::remove_all(out);
+  // bad input: one line, exit 2, naming the value
+  r = run("evaluate" + data + models + " --semantic-inputs truth --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("'truth'"), std::string::npos) << r.out;
+  r = run("evaluate" + data + " --model " + (dir / "prednet.h5").string() + " --semantic-inputs oracle --out " +
+          out.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("no --model is an 'ours' checkpoint"), std::string::npos) << r.out;
+  r = run("predict" + data + " --model " + (dir / "prednet.h5").string() + " --semantic-input oracle --out " +
+          (fs::path(OGM_BINARY_DIR) / "test-predict-oracle.h5").string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("applies to 'ours' checkpoints only"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(fs::path(OGM_BINARY_DIR) / "test-predict-oracle.h5"));
+}
