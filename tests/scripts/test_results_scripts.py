@@ -229,6 +229,13 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("(results/test/qualitative_3.png)", q)
         self.assertIn("none is turning", q)
 
+    def test_semantic_input_rows_are_named_after_their_model(self):
+        self.assertEqual(self.rt.name("ours-oracle-semantics"),
+                         self.rt.name("ours") + ", true future SMGM in R₀ (oracle)")
+        self.assertEqual(self.rt.name("ours-quarter-persistence-semantics"),
+                         self.rt.name("ours-quarter") + ", semantic persistence in R₀")
+        self.assertEqual(self.rt.name("semantics"), "semantics")
+
     def test_missing_evaluation_says_so(self):
         self.assertIn("not run yet", self.rt.block_table(fixture(), "heldout"))
 
