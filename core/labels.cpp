@@ -166,4 +166,15 @@ LabelVariant variantFromName(std::string_view name) {
               "' (expected full, 4-label, 6-label or binary)");
 }
 
+std::vector<std::uint8_t> latestObservedLabels(const std::uint8_t* smgm, int frames, std::size_t cells) {
+  if (!smgm) throw core::Error("latestObservedLabels: null SMGM");
+  std::vector<std::uint8_t> out(cells, 0);
+  for (int t = 0; t < frames; ++t) {
+    const std::uint8_t* s = smgm + static_cast<std::size_t>(t) * cells;
+    for (std::size_t i = 0; i < cells; ++i)
+      if (s[i] != 0) out[i] = s[i];
+  }
+  return out;
+}
+
 }  // namespace ogm::core

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace ogm::core {
 
@@ -88,5 +89,9 @@ std::string_view variantName(LabelVariant v);
 std::string_view variantClassName(LabelVariant v, int id);
 /// "full"|"4-label"|"6-label"|"binary"; throws core::Error naming the value otherwise.
 LabelVariant variantFromName(std::string_view name);
+
+/// Per cell the id of the latest of `frames` SMGM frames [frames, H, W] that observed it
+/// (id != kUnobserved, in any label variant); 0 where none did (also for frames = 0).
+std::vector<std::uint8_t> latestObservedLabels(const std::uint8_t* smgm, int frames, std::size_t cells);
 
 }  // namespace ogm::core

@@ -169,7 +169,7 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
         const std::uint8_t* smgm =
             any_semantic ? b.smgm.data() + i * static_cast<std::size_t>(frames) * cells : nullptr;
         // the latest observation of each cell, one per sample for every model that forecasts SMGMs
-        const auto latest = any_semantic ? latestObservedLabels(smgm, obs, cells) : std::vector<std::uint8_t>{};
+        const auto latest = any_semantic ? core::latestObservedLabels(smgm, obs, cells) : std::vector<std::uint8_t>{};
         SampleView v;
         v.gt_eogm = seq + static_cast<std::size_t>(obs) * frame;
         v.dynamic_mask = b.dynamic_mask.data() + (i * static_cast<std::size_t>(frames) + obs) * cells;

@@ -28,17 +28,6 @@ std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classe
   return out;
 }
 
-std::vector<std::uint8_t> latestObservedLabels(const std::uint8_t* smgm, int frames, std::size_t cells) {
-  if (!smgm) throw core::Error("latestObservedLabels: null SMGM");
-  std::vector<std::uint8_t> out(cells, 0);
-  for (int t = 0; t < frames; ++t) {
-    const std::uint8_t* s = smgm + static_cast<std::size_t>(t) * cells;
-    for (std::size_t i = 0; i < cells; ++i)
-      if (s[i] != 0) out[i] = s[i];
-  }
-  return out;
-}
-
 SemanticAccumulator::SemanticAccumulator(const core::GridSpec& spec, int steps, core::LabelVariant variant)
     : spec_(spec), steps_(steps), k_(core::numClasses(variant)), variant_(variant), table_(core::remapTable(variant)) {
   if (spec.rows <= 0 || spec.cols <= 0) throw core::Error("SemanticAccumulator: invalid grid " + spec.str());

@@ -48,9 +48,6 @@ struct SemanticSummary {
 /// -> [steps, H, W] (ties go to the lower id; first_class 1 leaves out "unobserved").
 std::vector<std::uint8_t> argmaxLabels(const float* probs, int steps, int classes, std::size_t cells,
                                        int first_class = 0);
-/// Per cell the id of the latest of `frames` SMGM frames [frames, H, W] that observed it
-/// (id != 0); 0 where none did.
-std::vector<std::uint8_t> latestObservedLabels(const std::uint8_t* smgm, int frames, std::size_t cells);
 
 /// Accumulates per-step K x K confusion matrices sample by sample; accumulators of
 /// disjoint sample sets can be merged (one per thread).

@@ -10,11 +10,13 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/labels.hpp"
 
 namespace ogm::model {
 
@@ -489,19 +491,21 @@ Forecast Model::predict(const Batch& b, SemanticInput semantic_input) {
   if (semantic_input == SemanticInput::kOracle) {
     sem = m.onehot(b, T);
   } else if (semantic_input == SemanticInput::kPersistence) {
-    // step t sees the latest non-unobserved class of frames 0 .. min(t, e) - 1
-    const Tensor obs = m.onehot(b, e);  // [n, e, K, H, W]
-    std::vector<Tensor> steps;
-    Tensor held = torch::zeros_like(obs.select(1, 0));
-    held.select(1, 0).fill_(1.0f);  // unobserved until a frame says otherwise
-    for (int t = 0; t < T; ++t) {
-      steps.push_back(held);
-      if (t < e) {
-        const Tensor seen = (obs.select(1, t).select(1, 0) < 0.5f).unsqueeze(1);  // [n, 1, H, W]
-        held = torch::where(seen, obs.select(1, t), held);
+    // step t: each cell's latest observed class of frames 0 .. min(t, e) - 1
+    const std::size_t cells = static_cast<std::size_t>(b.rows) * b.cols;
+    Batch held;
+    held.n = b.n;
+    held.frames = T;
+    held.rows = b.rows;
+    held.cols = b.cols;
+    held.smgm.resize(static_cast<std::size_t>(b.n) * T * cells);
+    for (int s = 0; s < b.n; ++s)
+      for (int t = 0; t < T; ++t) {
+        const auto l = core::latestObservedLabels(b.smgm.data() + static_cast<std::size_t>(s) * b.frames * cells,
+                                                  std::min(t, e), cells);
+        std::copy(l.begin(), l.end(), held.smgm.begin() + static_cast<std::ptrdiff_t>((s * T + t) * cells));
       }
-    }
-    sem = torch::stack(steps, 1);
+    sem = m.onehot(held, T);
   } else if (hasSemantics()) {
     sem = m.semantic->forward(m.onehot(b, e), {}, T, e, false).pred;
   }

@@ -93,3 +93,9 @@ TEST(Labels, VariantClassNamesFollowTheRemap) {
     EXPECT_THROW(variantClassName(v, -1), Error);
   }
 }
+
+TEST(LatestObservedLabels, KeepsEachCellsMostRecentObservation) {
+  const std::vector<std::uint8_t> frames = {1, 0, 0, /**/ 0, 8, 0, /**/ 6, 0, 0};
+  EXPECT_EQ(ogm::core::latestObservedLabels(frames.data(), 3, 3), (std::vector<std::uint8_t>{6, 8, 0}));
+  EXPECT_THROW(ogm::core::latestObservedLabels(nullptr, 3, 3), ogm::core::Error);
+}

@@ -32,12 +32,6 @@ TEST(ArgmaxLabels, FirstClassOneLeavesOutUnobserved) {
   EXPECT_THROW(ogm::eval::argmaxLabels(p.data(), 1, 3, 2, 3), ogm::core::Error);
 }
 
-TEST(LatestObservedLabels, KeepsEachCellsMostRecentObservation) {
-  const std::vector<std::uint8_t> frames = {1, 0, 0, /**/ 0, 8, 0, /**/ 6, 0, 0};
-  EXPECT_EQ(ogm::eval::latestObservedLabels(frames.data(), 3, 3), (std::vector<std::uint8_t>{6, 8, 0}));
-  EXPECT_THROW(ogm::eval::latestObservedLabels(nullptr, 3, 3), ogm::core::Error);
-}
-
 TEST(SemanticAccumulator, ObservedClassScoresAgainstTheLatestObservation) {
   SemanticAccumulator acc(spec2x2(), 1, LabelVariant::kFull);
   // ground truth: unobserved, car, road, road; without "unobserved" the model says car, car,
