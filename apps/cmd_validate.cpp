@@ -64,6 +64,7 @@ const bool registered = registerCommand(
            }
            try {
              const auto cfg = io::loadScenario(f);
+             io::checkScenarioSettings(cfg);
              std::cout << f << ": ok (" << describe(cfg) << ")\n";
            } catch (const core::Error& e) {
              std::cerr << "ogmsim validate: " << e.what() << "\n";

@@ -246,6 +246,19 @@ void packAgent(const core::AgentRecord& a, float* row) {
   row[7] = a.speed;
 }
 
+core::AgentRecord unpackAgent(const float* row) {
+  core::AgentRecord a;
+  a.id = static_cast<std::uint32_t>(row[0]);
+  a.cls = static_cast<core::AgentClass>(static_cast<int>(row[1]));
+  a.x = row[2];
+  a.y = row[3];
+  a.yaw = row[4];
+  a.length = row[5];
+  a.width = row[6];
+  a.speed = row[7];
+  return a;
+}
+
 std::string_view splitName(Split s) {
   switch (s) {
     case Split::kTrain:
@@ -324,17 +337,7 @@ core::Sequence SampleBatch::sequence(std::size_t i, double resolution) const {
     if (!agents.empty()) {
       for (std::size_t m = 0; m < M; ++m) {
         if (!agents_valid[ft * M + m]) continue;
-        const float* r = agents.data() + (ft * M + m) * kAgentFields;
-        core::AgentRecord a;
-        a.id = static_cast<std::uint32_t>(r[0]);
-        a.cls = static_cast<core::AgentClass>(static_cast<int>(r[1]));
-        a.x = r[2];
-        a.y = r[3];
-        a.yaw = r[4];
-        a.length = r[5];
-        a.width = r[6];
-        a.speed = r[7];
-        f.agents.push_back(a);
+        f.agents.push_back(unpackAgent(agents.data() + (ft * M + m) * kAgentFields));
       }
     }
   }

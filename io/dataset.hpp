@@ -36,6 +36,8 @@ Split splitFromName(std::string_view name);
 inline constexpr int kAgentFields = 8;
 /// One agent as its kAgentFields floats, in that order.
 void packAgent(const core::AgentRecord& a, float* row);
+/// Inverse of packAgent.
+core::AgentRecord unpackAgent(const float* row);
 
 /// Root attributes. JSON-valued fields hold JSON text ("" = not recorded, written as "{}").
 struct DatasetAttributes {

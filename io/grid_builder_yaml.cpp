@@ -33,11 +33,11 @@ void positiveInt(const std::filesystem::path& f, const YAML::Node& m, const char
 }
 
 core::GroundMethod methodFrom(const std::filesystem::path& f, const YAML::Node& n) {
-  const std::string s = n.as<std::string>();
-  if (s == "region_growing") return core::GroundMethod::kRegionGrowing;
-  if (s == "fixed_height") return core::GroundMethod::kFixedHeight;
-  if (s == "labels") return core::GroundMethod::kLabels;
-  throw Error(where(f, n) + ": key 'method' = '" + s + "' unknown (allowed: region_growing, fixed_height, labels)");
+  try {
+    return core::groundMethodFromName(n.as<std::string>());
+  } catch (const Error& e) {
+    throw Error(where(f, n) + ": key 'method': " + e.what());
+  }
 }
 
 void parseGrid(const std::filesystem::path& f, const YAML::Node& n, core::GridSpec& g) {
@@ -97,18 +97,6 @@ void parseNoise(const std::filesystem::path& f, const YAML::Node& n, core::Segme
 }
 
 }  // namespace
-
-std::string groundMethodString(core::GroundMethod m) {
-  switch (m) {
-    case core::GroundMethod::kRegionGrowing:
-      return "region_growing";
-    case core::GroundMethod::kFixedHeight:
-      return "fixed_height";
-    case core::GroundMethod::kLabels:
-      return "labels";
-  }
-  return "unknown";
-}
 
 core::GridBuilderConfig loadGridBuilderConfig(const std::filesystem::path& f) {
   const YAML::Node root = loadYamlFile(f);
@@ -207,7 +195,7 @@ nlohmann::json gridBuilderToJson(const core::GridBuilderConfig& c) {
                       {"sensor_y", c.sensor_y},           {"ego_length", c.ego_length},     {"ego_width", c.ego_width}};
   j["fusion"] = {{"temporal", c.temporal_fusion}, {"alpha", c.alpha}, {"keep_conflict", c.keep_conflict}};
   const auto& g = c.ground;
-  j["ground"] = {{"method", groundMethodString(g.method)},
+  j["ground"] = {{"method", std::string(core::groundMethodName(g.method))},
                  {"sectors", g.sectors},
                  {"ring_width", g.ring_width},
                  {"max_range", g.max_range},

@@ -22,7 +22,4 @@ core::GridBuilderConfig resolveGridBuilderConfig(const std::string& ref);
 /// Every field, defaults included.
 nlohmann::json gridBuilderToJson(const core::GridBuilderConfig& cfg);
 
-/// "region_growing" | "fixed_height" | "labels".
-std::string groundMethodString(core::GroundMethod m);
-
 }  // namespace ogm::io

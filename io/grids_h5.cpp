@@ -12,7 +12,7 @@ namespace {
 
 constexpr const char* kFormat = "ogmsim-grids";
 constexpr int kVersion = 1;
-constexpr int kFields = 8;
+constexpr int kFields = kAgentFields;  // the dataset's agent row layout (packAgent)
 
 std::string orEmpty(const std::string& s) { return s.empty() ? "{}" : s; }
 
@@ -192,17 +192,7 @@ GridsFile readGrids(const std::filesystem::path& path) {
                              mask.begin() + static_cast<std::ptrdiff_t>((t + 1) * C));
       for (std::size_t k = 0; k < M; ++k) {
         if (!valid[t * M + k]) continue;
-        const float* r = agents.data() + (t * M + k) * kFields;
-        core::AgentRecord ag;
-        ag.id = static_cast<std::uint32_t>(r[0]);
-        ag.cls = static_cast<core::AgentClass>(static_cast<int>(r[1]));
-        ag.x = r[2];
-        ag.y = r[3];
-        ag.yaw = r[4];
-        ag.length = r[5];
-        ag.width = r[6];
-        ag.speed = r[7];
-        fr.agents.push_back(ag);
+        fr.agents.push_back(unpackAgent(agents.data() + (t * M + k) * kFields));
       }
       if (a.conflict) {
         out.conflict.emplace_back(conflict.begin() + static_cast<std::ptrdiff_t>(t * C),

@@ -6,6 +6,8 @@
 #include <system_error>
 
 #include "core/error.hpp"
+#include "io/grid_builder_yaml.hpp"
+#include "io/sensor_yaml.hpp"
 #include "io/yaml.hpp"
 
 namespace ogm::io {
@@ -322,6 +324,18 @@ core::ScenarioConfig loadScenario(const fs::path& file) {
   if (!fs::exists(file, ec)) throw Error(file.string() + ": scenario file not found");
   if (file.extension() == ".sumocfg") return scenarioFromSumocfg(file);
   return loadScenarioYaml(file);
+}
+
+void checkScenarioSettings(const core::ScenarioConfig& cfg) {
+  const auto check = [&](const char* key, const auto& resolve, const std::string& ref) {
+    try {
+      resolve(ref);
+    } catch (const Error& e) {
+      throw Error(cfg.source.string() + ": key '" + key + "' = '" + ref + "': " + e.what());
+    }
+  };
+  check("sensor", resolveSensorConfig, cfg.sensor);
+  check("grid", resolveGridBuilderConfig, cfg.grid);
 }
 
 nlohmann::json scenarioToJson(const core::ScenarioConfig& c) {

@@ -17,6 +17,11 @@ namespace ogm::io {
 /// missing referenced files.
 core::ScenarioConfig loadScenario(const std::filesystem::path& file);
 
+/// Parse the sensor and grid settings a scenario names (presets or YAML files), so that
+/// `ogmsim validate` finds a bad referenced file without running the scenario. Throws
+/// core::Error "SCENARIO: key 'grid' = 'REF': " + the settings loader's message.
+void checkScenarioSettings(const core::ScenarioConfig& cfg);
+
 /// Parse scenario YAML (strict keys).
 core::ScenarioConfig loadScenarioYaml(const std::filesystem::path& file);
 

@@ -70,7 +70,7 @@ void GridStage::finish() { writer_->close(); }
 
 nlohmann::json GridStage::summary() const {
   nlohmann::json g;
-  g["method"] = io::groundMethodString(builder_.config().ground.method);
+  g["method"] = std::string(core::groundMethodName(builder_.config().ground.method));
   if (score_) {
     g["precision"] = in_grid_.precision();
     g["recall"] = in_grid_.recall();

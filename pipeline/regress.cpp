@@ -120,7 +120,7 @@ std::vector<std::string> validateSuite(const core::SuiteConfig& suite, bool upda
       continue;
     }
     try {
-      if (!c.scenario.empty()) io::loadScenario(c.scenario);
+      if (!c.scenario.empty()) io::checkScenarioSettings(io::loadScenario(c.scenario));
     } catch (const std::exception& e) {
       problems.push_back(c.name + ": scenario: " + e.what());
     }

@@ -4,6 +4,7 @@
 // dynamic mask. Plain aggregate; defaults are the reference constants (PAPER.md).
 // YAML: io/grid_builder_yaml.hpp; documentation: docs/GRID.md.
 #include <cstdint>
+#include <string_view>
 #include <vector>
 
 #include "core/grid_spec.hpp"
@@ -15,6 +16,11 @@ enum class GroundMethod : std::uint8_t {
   kFixedHeight = 1,    ///< z < fixed_height_threshold is ground (fails on slopes; for comparison)
   kLabels = 2,         ///< ground = core::isGround of the point's label (oracle, for tests/ablations)
 };
+
+/// "region_growing" | "fixed_height" | "labels": the names YAML files and reports use.
+std::string_view groundMethodName(GroundMethod m);
+/// Inverse of groundMethodName; throws core::Error naming the value and the allowed names.
+GroundMethod groundMethodFromName(std::string_view name);
 
 struct GroundRemovalConfig {
   GroundMethod method = GroundMethod::kRegionGrowing;

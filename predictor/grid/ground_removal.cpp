@@ -235,26 +235,6 @@ std::unique_ptr<GroundRemover> makeGroundRemover(const core::GroundRemovalConfig
   throw core::Error("grid::makeGroundRemover(...) : unknown method " + std::to_string(static_cast<int>(cfg.method)));
 }
 
-std::string_view groundMethodName(core::GroundMethod m) {
-  switch (m) {
-    case core::GroundMethod::kRegionGrowing:
-      return "region_growing";
-    case core::GroundMethod::kFixedHeight:
-      return "fixed_height";
-    case core::GroundMethod::kLabels:
-      return "labels";
-  }
-  return "unknown";
-}
-
-core::GroundMethod groundMethodFromName(std::string_view name) {
-  if (name == "region_growing") return core::GroundMethod::kRegionGrowing;
-  if (name == "fixed_height") return core::GroundMethod::kFixedHeight;
-  if (name == "labels") return core::GroundMethod::kLabels;
-  throw core::Error("ground removal method '" + std::string(name) +
-                    "' unknown (allowed: region_growing, fixed_height, labels)");
-}
-
 std::vector<std::uint8_t> removeGround(const core::LabeledCloud& cloud, const core::GroundRemovalConfig& cfg) {
   SweepGeometry geo;
   geo.compute(cloud, 0.f, 0.f);

@@ -30,11 +30,6 @@ class GroundRemover {
 /// The remover for `cfg.method`; throws core::Error for invalid parameters.
 std::unique_ptr<GroundRemover> makeGroundRemover(const core::GroundRemovalConfig& cfg);
 
-/// "region_growing" | "fixed_height" | "labels".
-std::string_view groundMethodName(core::GroundMethod m);
-/// Inverse of groundMethodName; throws core::Error naming the value.
-core::GroundMethod groundMethodFromName(std::string_view name);
-
 /// Convenience: classify a cloud with rays from the ego origin.
 std::vector<std::uint8_t> removeGround(const core::LabeledCloud& cloud, const core::GroundRemovalConfig& cfg);
 

@@ -231,4 +231,12 @@ TEST(CmdValidate, BundledScenariosAreValidAndErrorsAreReported) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("warmpu"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("bad.yaml:3"), std::string::npos) << r.err;
+  // a referenced grid file is parsed too, without running the scenario
+  t.write("grid.yaml", "fusion: {alpha: 2}\n");
+  const auto bad_grid =
+      t.write("bad_grid.yaml", "network: {type: grid}\ndemand: {flows: [{class: car}]}\ngrid: grid.yaml\n");
+  r = ogmsim("validate " + bad_grid.string(), t.path);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("key 'grid'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("alpha"), std::string::npos) << r.err;
 }

@@ -84,10 +84,7 @@ TEST(GroundRemoval, NonFiniteAndEmpty) {
   EXPECT_EQ(m.tp, 1u);
 }
 
-TEST(GroundRemoval, MethodNamesAndBadParameters) {
-  for (auto m : {core::GroundMethod::kRegionGrowing, core::GroundMethod::kFixedHeight, core::GroundMethod::kLabels})
-    EXPECT_EQ(grid::groundMethodFromName(grid::groundMethodName(m)), m);
-  EXPECT_THROW(grid::groundMethodFromName("mrf"), core::Error);
+TEST(GroundRemoval, BadParametersAreRejected) {
   core::GroundRemovalConfig bad;
   bad.ring_width = 0;
   EXPECT_THROW(grid::makeGroundRemover(bad), core::Error);

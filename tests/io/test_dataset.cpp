@@ -147,6 +147,29 @@ TEST(Dataset, RoundTripShapesAndValues) {
   EXPECT_THROW(r.readIndices(io::Split::kVal, {1}), core::Error);
 }
 
+TEST(Dataset, AgentRowsUnpackToThePackedRecord) {
+  core::AgentRecord a;
+  a.id = 4711;
+  a.cls = core::AgentClass::kPedestrian;
+  a.x = -3.25f;
+  a.y = 7.5f;
+  a.yaw = 1.25f;
+  a.length = 0.6f;
+  a.width = 0.5f;
+  a.speed = 1.4f;
+  std::array<float, io::kAgentFields> row{};
+  io::packAgent(a, row.data());
+  const core::AgentRecord b = io::unpackAgent(row.data());
+  EXPECT_EQ(b.id, a.id);
+  EXPECT_EQ(b.cls, a.cls);
+  EXPECT_EQ(b.x, a.x);
+  EXPECT_EQ(b.y, a.y);
+  EXPECT_EQ(b.yaw, a.yaw);
+  EXPECT_EQ(b.length, a.length);
+  EXPECT_EQ(b.width, a.width);
+  EXPECT_EQ(b.speed, a.speed);
+}
+
 TEST(Dataset, FileDtypesAndChunking) {
   const fs::path p = tmp("dtypes.h5");
   {

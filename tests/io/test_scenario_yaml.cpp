@@ -149,10 +149,33 @@ TEST(ScenarioYaml, BundledScenariosParse) {
     if (e.path().extension() != ".yaml") continue;
     SCOPED_TRACE(e.path().string());
     const auto c = io::loadScenario(e.path());
+    EXPECT_NO_THROW(io::checkScenarioSettings(c));
     EXPECT_EQ(c.name, e.path().stem().string());
     EXPECT_FALSE(c.description.empty());
     EXPECT_EQ(c.frames(), 200);
     ++n;
   }
   EXPECT_GE(n, 6);
+}
+
+TEST(ScenarioYaml, SettingsCheckNamesTheScenarioKeyAndTheReferencedFile) {
+  ScenarioDir d;
+  d.write("grid.yaml", "ground:\n  method: mrf\n");
+  const std::string base = "network: {type: grid}\ndemand: {flows: [{class: car}]}\n";
+  const auto errorOfSettings = [&](const std::string& extra) {
+    const auto c = io::loadScenario(d.write("s.yaml", base + extra));  // parses: the files exist
+    try {
+      io::checkScenarioSettings(c);
+    } catch (const core::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  std::string e = errorOfSettings("grid: grid.yaml\n");
+  EXPECT_NE(e.find("s.yaml: key 'grid'"), std::string::npos) << e;
+  EXPECT_NE(e.find("grid.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("'mrf'"), std::string::npos) << e;
+  e = errorOfSettings("sensor: no-such-lidar\n");
+  EXPECT_NE(e.find("key 'sensor' = 'no-such-lidar'"), std::string::npos) << e;
+  EXPECT_EQ(errorOfSettings("sensor: vlp-32c\ngrid: per-sweep\n"), "");
 }
