@@ -64,15 +64,7 @@ const bool registered = registerCommand(
                        "Written by ogmsim calibrate-noise: target per-point mIoU %.4f, achieved %.4f on %zu sweeps "
                        "(%zu points);\nmIoU with boundary errors only %.4f. Name this file as a scenario's `grid:`.",
                        a->opts.target_miou, r.achieved_miou, r.frames, r.points, r.clean_miou);
-         auto write = [](const std::string& path, const std::string& text) {
-           io::AtomicPath tmp(path);
-           {
-             std::ofstream f(tmp.tmp());
-             f << text;
-             if (!f.flush()) throw core::Error(path + ": cannot write");
-           }
-           tmp.commit();
-         };
+         const auto write = [](const std::string& path, const std::string& text) { io::writeFileAtomic(path, text); };
          write(a->out, pipeline::noiseGridYaml(r.noise, comment));
          if (!a->json.empty()) {
            nlohmann::json j = r.toJson();

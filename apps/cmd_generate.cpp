@@ -11,6 +11,7 @@
 
 #include "apps/command.hpp"
 #include "core/error.hpp"
+#include "io/atomic.hpp"
 #include "pipeline/generate.hpp"
 
 namespace ogm::app {
@@ -154,9 +155,7 @@ const bool registered = registerCommand(
          auto j = r.toJson();
          if (!a->stats.empty()) {
            j["process_wall_s"] = processAgeSeconds();
-           std::ofstream f(a->stats);
-           f << j.dump(2) << "\n";
-           if (!f) throw core::Error(a->stats + ": cannot write the statistics file");
+           io::writeFileAtomic(a->stats, j.dump(2) + "\n");
          }
          std::printf(
              "%s: %zu train, %zu val, %zu test sequences from %zu runs (%zu resumed); %zu frames in %.1f s "

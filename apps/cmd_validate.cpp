@@ -1,6 +1,4 @@
 // `ogmsim validate FILE...`: parse and check scenario files (and .sumocfg) without running them.
-#include <yaml-cpp/yaml.h>
-
 #include <iostream>
 #include <memory>
 
@@ -12,16 +10,6 @@
 
 namespace ogm::app {
 namespace {
-
-/// A suite file (a top-level `cases` key) rather than a scenario.
-bool isSuite(const std::string& file) {
-  try {
-    const YAML::Node root = YAML::LoadFile(file);
-    return root.IsMap() && root["cases"].IsDefined();
-  } catch (const std::exception&) {
-    return false;
-  }
-}
 
 /// A suite: parse it and check every case's files (pipeline::validateSuite); returns 1 if bad.
 int validateSuiteFile(const std::string& file) {
@@ -58,7 +46,7 @@ const bool registered = registerCommand(
        return [files] {
          int bad = 0;
          for (const auto& f : *files) {
-           if (isSuite(f)) {
+           if (io::isSuiteFile(f)) {
              bad += validateSuiteFile(f);
              continue;
            }

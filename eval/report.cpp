@@ -55,16 +55,6 @@ json cellJson(const CellMetric& m) {
   return j;
 }
 
-void writeText(const fs::path& file, const std::string& text) {
-  io::AtomicPath out(file);
-  {
-    std::ofstream o(out.tmp(), std::ios::binary);
-    o << text;
-    if (!o) throw core::Error("eval::writeReport: cannot write " + file.string());
-  }
-  out.commit();
-}
-
 std::string className(int c) { return std::string(core::agentClassName(static_cast<core::AgentClass>(c))); }
 
 double stepTime(const ReportInput& in, int k) { return (k + 1) * in.frame_dt; }
@@ -315,10 +305,10 @@ ReportOutput writeReport(const ReportInput& in, const fs::path& dir) {
   const int steps = in.models.empty() ? 0 : in.models.front().metrics.steps;
 
   const json mj = metricsJson(in);
-  writeText(d / "metrics.json", mj.dump(2) + "\n");
+  io::writeFileAtomic(d / "metrics.json", mj.dump(2) + "\n");
   res.files.push_back("metrics.json");
   const std::string table = markdownTable(in);
-  writeText(d / "table.md", table);
+  io::writeFileAtomic(d / "table.md", table);
   res.files.push_back("table.md");
 
   // per_step.csv
@@ -344,7 +334,7 @@ ReportOutput writeReport(const ReportInput& in, const fs::path& dir) {
         }
         o << "\n";
       }
-    writeText(d / "per_step.csv", o.str());
+    io::writeFileAtomic(d / "per_step.csv", o.str());
     res.files.push_back("per_step.csv");
   }
 
@@ -530,7 +520,7 @@ ReportOutput writeReport(const ReportInput& in, const fs::path& dir) {
     }
     for (const auto& w : res.warnings) h << "<p><em>" << htmlEscape(w) << "</em></p>\n";
     h << "<h2>Provenance</h2>\n<pre>" << htmlEscape(in.provenance.dump(2)) << "</pre>\n</body></html>\n";
-    writeText(d / "index.html", h.str());
+    io::writeFileAtomic(d / "index.html", h.str());
     res.files.push_back("index.html");
   }
   out.commit();

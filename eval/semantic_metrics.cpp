@@ -81,7 +81,10 @@ void SemanticAccumulator::add(const std::uint8_t* gt_smgm, const std::uint8_t* l
 
 void SemanticAccumulator::merge(const SemanticAccumulator& o) {
   if (o.spec_ != spec_ || o.steps_ != steps_ || o.variant_ != variant_)
-    throw core::Error("SemanticAccumulator::merge: accumulators of different grids, steps or label variants");
+    throw core::Error("SemanticAccumulator::merge: accumulators of different grids, steps or label variants (" +
+                      spec_.str() + ", " + std::to_string(steps_) + " steps, " +
+                      std::string(core::variantName(variant_)) + " vs " + o.spec_.str() + ", " +
+                      std::to_string(o.steps_) + " steps, " + std::string(core::variantName(o.variant_)) + ")");
   for (std::size_t t = 0; t < conf_.size(); ++t)
     for (std::size_t j = 0; j < conf_[t].size(); ++j) {
       conf_[t][j] += o.conf_[t][j];

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <fstream>
 #include <system_error>
 
 #include "core/error.hpp"
@@ -38,6 +39,17 @@ void AtomicPath::commit() {
   fs::rename(tmp_, target_, ec);
   if (ec) throw core::Error(target_.string() + ": cannot move finished output into place: " + ec.message());
   committed_ = true;
+}
+
+void writeFileAtomic(const fs::path& file, std::string_view bytes) {
+  AtomicPath ap(file);
+  {
+    std::ofstream o(ap.tmp(), std::ios::binary);
+    o.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    o.flush();
+    if (!o) throw core::Error(file.string() + ": cannot write (disk full or no permission?)");
+  }
+  ap.commit();
 }
 
 void ensureWritableDir(const fs::path& dir) {

@@ -2,6 +2,7 @@
 // Nothing half-written where a finished file is expected: write to a temporary name
 // beside the target, then rename (atomic on one file system).
 #include <filesystem>
+#include <string_view>
 
 namespace ogm::io {
 
@@ -25,6 +26,10 @@ class AtomicPath {
   std::filesystem::path tmp_;
   bool committed_ = false;
 };
+
+/// Write `bytes` to `file` through an AtomicPath: the file appears complete or not at all.
+/// Throws core::Error "FILE: cannot write (...)" naming the file.
+void writeFileAtomic(const std::filesystem::path& file, std::string_view bytes);
 
 /// Throws core::Error naming the folder if `dir` cannot be created or written.
 void ensureWritableDir(const std::filesystem::path& dir);

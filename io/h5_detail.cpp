@@ -1,5 +1,7 @@
 #include "io/h5_detail.hpp"
 
+#include <memory>
+
 namespace ogm::io::h5 {
 
 void quiet() {
@@ -74,20 +76,21 @@ H5::StrType vlenUtf8() {
 
 H5::DSetCreatPropList untimedDatasetPlist() {
   H5::DSetCreatPropList plist;
-  if (H5Pset_obj_track_times(plist.getId(), false) < 0) throw core::Error("HDF5: cannot turn off object times");
+  if (H5Pset_obj_track_times(plist.getId(), false) < 0)
+    throw core::Error("h5::untimedDatasetPlist: cannot turn off object times");
   return plist;
 }
 
 H5::Group createGroup(H5::Group& parent, const std::string& name) {
-  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
-  if (gcpl < 0) throw core::Error("HDF5: cannot make a group property list for '" + name + "'");
-  H5Pset_obj_track_times(gcpl, false);
-  const hid_t id = H5Gcreate2(parent.getId(), name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
-  H5Pclose(gcpl);
-  if (id < 0) throw core::Error("HDF5: cannot create group '" + name + "'");
-  H5::Group g(id);  // takes a reference of its own
-  H5Gclose(id);
-  return g;
+  H5::PropList gcpl(H5P_GROUP_CREATE);  // a new list of that class, closed by its destructor
+  if (H5Pset_obj_track_times(gcpl.getId(), false) < 0)
+    throw core::Error("h5::createGroup: cannot turn off object times for group '" + name + "'");
+  const hid_t id = H5Gcreate2(parent.getId(), name.c_str(), H5P_DEFAULT, gcpl.getId(), H5P_DEFAULT);
+  if (id < 0) throw core::Error("h5::createGroup: cannot create group '" + name + "'");
+  // H5::Group(hid_t) takes a reference of its own; the guard drops the creation's, also
+  // when the constructor throws
+  const std::unique_ptr<const hid_t, void (*)(const hid_t*)> guard(&id, [](const hid_t* g) { H5Gclose(*g); });
+  return H5::Group(id);
 }
 
 H5::DataSet writeStrings(H5::Group& g, const std::string& name, const std::vector<std::string>& values) {

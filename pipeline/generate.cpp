@@ -146,7 +146,8 @@ RunPlan makePlan(const PlanInput& in) {
   if (in.scenarios.empty()) throw core::Error("makePlan(...) : no scenarios");
   if (in.sequences < 1) throw core::Error("makePlan(...) : --sequences " + std::to_string(in.sequences) + " < 1");
   if (in.stride < 1) throw core::Error("makePlan(...) : --stride " + std::to_string(in.stride) + " < 1");
-  if (in.sequence_length < 1) throw core::Error("makePlan(...) : sequence length < 1");
+  if (in.sequence_length < 1)
+    throw core::Error("makePlan(...) : sequence length " + std::to_string(in.sequence_length) + " < 1");
   std::set<std::string> names;
   for (const auto& s : in.scenarios) {
     if (!names.insert(s.name).second) throw core::Error("makePlan(...) : two scenarios named '" + s.name + "'");
@@ -156,7 +157,7 @@ RunPlan makePlan(const PlanInput& in) {
     }
   }
   for (double f : in.fractions) {
-    if (!(f >= 0.0)) throw core::Error("makePlan(...) : negative split fraction");
+    if (!(f >= 0.0)) throw core::Error("makePlan(...) : split fraction " + std::to_string(f) + " < 0");
   }
   const double fsum = in.fractions[0] + in.fractions[1] + in.fractions[2];
   if (!(fsum > 0.0)) throw core::Error("makePlan(...) : split fractions sum to 0");
@@ -510,17 +511,6 @@ std::string scenarioHash(const core::ScenarioConfig& c) {
   return h.hex();
 }
 
-void writeTextAtomic(const fs::path& p, const std::string& text) {
-  io::AtomicPath ap(p);
-  {
-    std::ofstream o(ap.tmp());
-    o << text;
-    o.flush();
-    if (!o) throw core::Error(p.string() + ": cannot write (disk full?)");
-  }
-  ap.commit();
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -541,7 +531,7 @@ GenerateResult generate(const GenerateOptions& o, const FrameSourceFactory& fact
   if (o.deflate < 0 || o.deflate > 9)
     throw core::Error("generate: --deflate " + std::to_string(o.deflate) + " outside 0..9");
   if (o.max_agents < 0) throw core::Error("generate: --max-agents " + std::to_string(o.max_agents) + " < 0");
-  if (o.max_attempts < 1) throw core::Error("generate: max attempts < 1");
+  if (o.max_attempts < 1) throw core::Error("generate: max attempts " + std::to_string(o.max_attempts) + " < 1");
   if (o.run_frames < 0) throw core::Error("generate: --run-frames " + std::to_string(o.run_frames) + " < 0");
   if (!factory) throw core::Error("generate: no frame source");
 
@@ -660,7 +650,7 @@ GenerateResult generate(const GenerateOptions& o, const FrameSourceFactory& fact
     }
   }
   io::ensureWritableDir(partial);
-  if (!fs::exists(settings_file, ec)) writeTextAtomic(settings_file, settings.dump(2));
+  if (!fs::exists(settings_file, ec)) io::writeFileAtomic(settings_file, settings.dump(2));
   for (const auto& e : fs::directory_iterator(partial)) {  // leftovers of an interrupted writer
     if (e.path().filename().string().rfind(".", 0) == 0) fs::remove_all(e.path(), ec);
   }

@@ -34,16 +34,6 @@ using eval::htmlEscape;
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-void writeText(const fs::path& file, const std::string& text) {
-  io::AtomicPath ap(file);
-  {
-    std::ofstream o(ap.tmp(), std::ios::binary);
-    o << text;
-    if (!o) throw core::Error("regress: cannot write " + file.string());
-  }
-  ap.commit();
-}
-
 std::string fmt(double v) {
   if (!std::isfinite(v)) return "-";
   char b[48];
@@ -309,7 +299,7 @@ RegressResult runRegress(const RegressOptions& o) {
   out.summary = o.out / "summary.json";
   out.index = o.out / "index.html";
   if (!out.junit.parent_path().empty()) fs::create_directories(out.junit.parent_path());
-  writeText(out.junit, junitXml(suite.name, out.cases, provenance()));
+  io::writeFileAtomic(out.junit, junitXml(suite.name, out.cases, provenance()));
   json s;
   s["suite"] = io::suiteToJson(suite);
   s["passed"] = out.passed();
@@ -325,9 +315,9 @@ RegressResult runRegress(const RegressOptions& o) {
   for (const auto& c : out.cases) cs.push_back(c.toJson());
   s["cases"] = cs;
   s["provenance"] = provenance();
-  writeText(out.summary, s.dump(2) + "\n");
-  writeText(o.out / "summary.md", summaryText(out) + "\n");
-  writeText(out.index, indexHtml(suite, out));
+  io::writeFileAtomic(out.summary, s.dump(2) + "\n");
+  io::writeFileAtomic(o.out / "summary.md", summaryText(out) + "\n");
+  io::writeFileAtomic(out.index, indexHtml(suite, out));
   return out;
 }
 

@@ -57,15 +57,7 @@ std::string fmt(double v) {
   return b;
 }
 
-void writeJson(const fs::path& file, const json& j) {
-  io::AtomicPath ap(file);
-  {
-    std::ofstream o(ap.tmp(), std::ios::binary);
-    o << j.dump(2) << "\n";
-    if (!o) throw core::Error("regress: cannot write " + file.string());
-  }
-  ap.commit();
-}
+void writeJson(const fs::path& file, const json& j) { io::writeFileAtomic(file, j.dump(2) + "\n"); }
 
 // --------------------------------------------------------------------------------------
 // Faults between stages.

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "core/error.hpp"
 #include "predictor/grid/dempster.hpp"
@@ -106,11 +107,15 @@ void validate(const core::GridBuilderConfig& c) {
                       std::to_string(c.ego_width) + " m is negative");
   }
   if (!std::isfinite(c.sensor_x) || !std::isfinite(c.sensor_y)) {
-    throw core::Error("grid builder : sensor position is not finite");
+    throw core::Error("grid builder : sensor position (" + std::to_string(c.sensor_x) + ", " +
+                      std::to_string(c.sensor_y) + ") m is not finite");
   }
-  for (double v : {c.dynamic.vehicle_speed, c.dynamic.other_speed, c.dynamic.length_margin, c.dynamic.width_margin,
-                   c.dynamic.agents_margin}) {
-    if (!(v >= 0.0)) throw core::Error("grid builder : dynamic mask thresholds and margins must be >= 0");
+  for (const auto& [name, v] :
+       {std::pair{"vehicle_speed", c.dynamic.vehicle_speed}, std::pair{"other_speed", c.dynamic.other_speed},
+        std::pair{"length_margin", c.dynamic.length_margin}, std::pair{"width_margin", c.dynamic.width_margin},
+        std::pair{"agents_margin", c.dynamic.agents_margin}}) {
+    if (!(v >= 0.0))
+      throw core::Error(std::string("grid builder : dynamic.") + name + " " + std::to_string(v) + " must be >= 0");
   }
   validateNoise(c.noise);
 }

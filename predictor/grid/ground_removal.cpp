@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -24,9 +25,11 @@ class RegionGrowing final : public GroundRemover {
       throw core::Error("RegionGrowing : ring_width " + std::to_string(c.ring_width) + " m / max_range " +
                         std::to_string(c.max_range) + " m invalid (need 0 < ring_width < max_range)");
     }
-    if (c.max_step < 0.0 || c.max_slope < 0.0 || c.point_tolerance < 0.0 || c.vertical_tolerance < 0.0 ||
-        c.seed_radius < 0.0 || c.max_gap < 0.0) {
-      throw core::Error("RegionGrowing : max_step, max_slope, max_gap, point_tolerance and seed_radius must be >= 0");
+    for (const auto& [name, v] :
+         {std::pair{"max_step", c.max_step}, std::pair{"max_slope", c.max_slope}, std::pair{"max_gap", c.max_gap},
+          std::pair{"point_tolerance", c.point_tolerance}, std::pair{"vertical_tolerance", c.vertical_tolerance},
+          std::pair{"seed_radius", c.seed_radius}}) {
+      if (!(v >= 0.0)) throw core::Error(std::string("RegionGrowing : ") + name + " " + std::to_string(v) + " < 0");
     }
     sectors_ = c.sectors;
     rings_ = static_cast<int>(std::ceil(c.max_range / c.ring_width));

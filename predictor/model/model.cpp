@@ -616,7 +616,8 @@ void Model::loadOptimizerState(const std::vector<io::NamedTensor>& state) {
     }
   }
   const auto& s = need("adam.step");
-  if (s.data.size() != 2) throw core::Error("optimizer state 'adam.step' must have 2 values");
+  if (s.data.size() != 2)
+    throw core::Error("optimizer state 'adam.step' must have 2 values, has " + std::to_string(s.data.size()));
   impl_->step = (static_cast<int64_t>(s.data[0]) << 24) + static_cast<int64_t>(s.data[1]);
 }
 

@@ -123,15 +123,7 @@ std::vector<std::size_t> dynamicPool(const io::DatasetReader& reader, const core
   return keep;
 }
 
-void writeJsonAtomic(const fs::path& p, const nlohmann::json& j) {
-  io::AtomicPath out(p);
-  {
-    std::ofstream f(out.tmp());
-    f << j.dump(2) << "\n";
-    if (!f) throw core::Error(p.string() + ": cannot write training log");
-  }
-  out.commit();
-}
+void writeJsonAtomic(const fs::path& p, const nlohmann::json& j) { io::writeFileAtomic(p, j.dump(2) + "\n"); }
 
 std::vector<std::size_t> drawEpoch(std::mt19937_64& rng, std::size_t n, std::size_t count) {
   std::vector<std::size_t> idx;
