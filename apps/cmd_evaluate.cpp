@@ -1,22 +1,17 @@
 // `ogmsim evaluate`: metrics table, per-step curves, plots and qualitative renders of
-// checkpoints (--model, predicted here through predictor/model), prediction files made
-// by any program (--pred) and the non-learned baselines (eval/evaluate_run.hpp).
+// checkpoints (--model, predicted through pipeline/evaluate_models.hpp), prediction files
+// made by any program (--pred) and the non-learned baselines (eval/evaluate_run.hpp).
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <sstream>
 
 #include "apps/command.hpp"
 #include "core/error.hpp"
 #include "eval/evaluate_run.hpp"
-#include "io/atomic.hpp"
-#include "io/checkpoint.hpp"
+#include "pipeline/evaluate_models.hpp"
 #include "pipeline/provenance.hpp"
-#include "predictor/model/model.hpp"
-#include "predictor/model/predict_run.hpp"
 
 namespace ogm::app {
 namespace {
@@ -79,7 +74,8 @@ const bool registered = registerCommand(
                       "(true future SMGM)")
            ->capture_default_str();
        return [a] {
-         eval::EvaluateOptions o;
+         pipeline::EvaluateModelsOptions m;
+         eval::EvaluateOptions& o = m.eval;
          o.data = a->data;
          o.out = a->out;
          o.split = a->split;
@@ -91,62 +87,19 @@ const bool registered = registerCommand(
          o.config.metrics.persistence_threshold = a->persistence_threshold;
          o.provenance = pipeline::provenance();
          o.progress = [](std::size_t d, std::size_t t) { progress("evaluate: samples", d, t); };
-         // Fail on the output folder before any inference.
-         {
-           std::filesystem::path parent = std::filesystem::path(a->out).parent_path();
-           io::ensureWritableDir(parent.empty() ? "." : parent);
-         }
-         // --model: predict the split into temporary prediction files, removed afterwards.
-         std::unique_ptr<io::AtomicPath> tmp;
-         if (!a->models.empty()) {
-           std::filesystem::path parent = std::filesystem::path(a->out).parent_path();
-           tmp = std::make_unique<io::AtomicPath>((parent.empty() ? std::filesystem::path(".") : parent) /
-                                                  (std::filesystem::path(a->out).filename().string() + ".predictions"));
-           std::filesystem::create_directories(tmp->tmp());
-         }
-         // --semantic-inputs: every input but 'model' applies to ours checkpoints only
-         const auto inputs = splitList(a->semantic_inputs);
-         if (inputs.empty()) throw core::Error("--semantic-inputs: empty list");
-         for (const auto& s : inputs) model::semanticInputFromName(s);     // refuse unknown names first
-         std::vector<std::pair<std::filesystem::path, std::string>> runs;  // checkpoint, semantic input
-         for (const auto& ckpt : a->models) {
-           const bool ours = io::readCheckpointHeader(ckpt).value("model_type", "") == "ours";
-           for (const auto& s : inputs)
-             if (s == "model" || ours) runs.emplace_back(ckpt, s);
-         }
-         for (const auto& s : inputs)
-           if (s != "model" && std::none_of(runs.begin(), runs.end(), [&](const auto& r) { return r.second == s; }))
-             throw core::Error("--semantic-inputs " + s + ": no --model is an 'ours' checkpoint");
-         for (std::size_t i = 0; i < runs.size(); ++i) {
-           const std::filesystem::path ckpt = runs[i].first;
-           const std::string& sem_in = runs[i].second;
-           const std::string name = ckpt.stem().string() + (sem_in == "model" ? "" : "-" + sem_in + "-semantics");
-           model::PredictOptions po;
-           po.model = ckpt;
-           po.data = a->data;
-           po.split = a->split;
-           po.max_samples = a->max_samples;  // only what is scored
-           po.device = a->device;
-           po.threads = a->threads;
-           po.semantic_input = sem_in;
-           po.provenance = pipeline::provenance();
-           po.out = tmp->tmp() / (std::to_string(i) + "_" + name + ".h5");
-           po.progress = [&](std::size_t d, std::size_t t) {
-             progress(("evaluate: predicting " + ckpt.filename().string()).c_str(), d, t);
-           };
-           spdlog::debug("predicting {} with {}", a->data, ckpt.string());
-           const auto r = model::predictSplit(po);
-           o.predictions.push_back({po.out, name, "model",
-                                    ckpt.string() + (sem_in == "model" ? "" : " (semantic input: " + sem_in + ")"),
-                                    r.mean_latency_ms});
-         }
          for (const auto& p : a->preds) o.predictions.push_back({p, "", "pred", p, -1});
-         const auto r = eval::evaluateRun(o);
+         m.models.assign(a->models.begin(), a->models.end());
+         m.semantic_inputs = splitList(a->semantic_inputs);
+         m.device = a->device;
+         m.predict_progress = [](const std::string& ckpt, std::size_t d, std::size_t t) {
+           progress(("evaluate: predicting " + ckpt).c_str(), d, t);
+         };
+         const auto r = pipeline::evaluateModels(std::move(m));
          for (const auto& w : r.report.warnings) spdlog::warn("{}", w);
          std::printf("%s: %zu samples, %zu models\n", a->out.c_str(), r.samples, r.models.size());
-         for (const auto& m : r.models)
-           std::printf("  %-20s MSE %.4f  IS %.3f  dynamic MSE %.5f\n", m.name.c_str(), m.metrics.mse.overall.mean,
-                       m.metrics.is.overall.mean, m.metrics.dynamic_mse.overall.mean);
+         for (const auto& row : r.models)
+           std::printf("  %-20s MSE %.4f  IS %.3f  dynamic MSE %.5f\n", row.name.c_str(), row.metrics.mse.overall.mean,
+                       row.metrics.is.overall.mean, row.metrics.dynamic_mse.overall.mean);
          return 0;
        };
      }});

@@ -1,7 +1,7 @@
 #pragma once
 // `ogmsim evaluate` minus model inference: scores prediction files and the non-learned
 // baselines against one split of a dataset and writes the report. Learned models come
-// in as prediction files (the app runs `predict` for each --model first), so eval/
+// in as prediction files (pipeline/evaluate_models.hpp predicts each --model first), so eval/
 // needs no LibTorch.
 #include <cstddef>
 #include <filesystem>
