@@ -26,8 +26,10 @@ namespace ogm::grid {
 
 inline constexpr float kTwoPi = 6.28318530717958647692f;
 
-/// atan2 in [0, 2 pi) with a 7th-order minimax polynomial (max error ~1e-5 rad), a
-/// few times faster than std::atan2; enough for azimuth bins of 0.1 deg and wider.
+/// atan2 in [0, 2 pi) with a 7th-order odd polynomial for atan on [0, 1], a few times
+/// faster than std::atan2. Max error 2.03e-4 rad (0.012 deg, at the diagonals; measured in
+/// tests/grid/test_sweep_geometry.cpp): 1/20 of the default 0.25 deg ray bin
+/// (azimuth_bins = 1440) and 1/85 of ground removal's 1 deg sectors.
 inline float fastAzimuth(float y, float x) {
   // Branch-free: every arithmetic operation runs unconditionally and `?:` only selects
   // between finished values, so GCC if-converts and vectorises the per-point loop.
