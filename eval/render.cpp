@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <mutex>
+#include <utility>
 
 #include "core/error.hpp"
 
@@ -126,6 +127,34 @@ struct Gl {
 #undef OGM_GL_FN
 };
 
+/// One texture name of the current GL context, deleted when it goes (also when a render
+/// throws between creating and using it).
+class Texture {
+ public:
+  Texture() = default;
+  Texture(const Gl& gl, GLuint id) : gl_(&gl), id_(id) {}
+  Texture(Texture&& o) noexcept : gl_(o.gl_), id_(std::exchange(o.id_, 0)) {}
+  Texture& operator=(Texture&& o) noexcept {
+    if (this != &o) {
+      reset();
+      gl_ = o.gl_;
+      id_ = std::exchange(o.id_, 0);
+    }
+    return *this;
+  }
+  Texture(const Texture&) = delete;
+  Texture& operator=(const Texture&) = delete;
+  ~Texture() { reset(); }
+
+ private:
+  void reset() {
+    if (id_) gl_->glDeleteTextures(1, &id_);
+    id_ = 0;
+  }
+  const Gl* gl_ = nullptr;
+  GLuint id_ = 0;
+};
+
 struct ContextDeleter {
   void operator()(osmesa_context* c) const {
     if (c) osmesa().destroyContext(c);
@@ -192,11 +221,12 @@ struct Renderer::Impl {
     return img;
   }
 
-  // RGBA texture with nearest filtering; returns its name.
-  GLuint texture(const std::vector<std::uint8_t>& rgba, int cols, int rows) {
-    GLuint t = 0;
-    gl.glGenTextures(1, &t);
-    gl.glBindTexture(GL_TEXTURE_2D, t);
+  // RGBA texture with nearest filtering, bound.
+  Texture texture(const std::vector<std::uint8_t>& rgba, int cols, int rows) {
+    GLuint id = 0;
+    gl.glGenTextures(1, &id);
+    Texture t(gl, id);
+    gl.glBindTexture(GL_TEXTURE_2D, id);
     gl.glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -221,7 +251,7 @@ struct Renderer::Impl {
     gl.glOrtho(0, w, 0, h, -1, 1);
     gl.glMatrixMode(GL_MODELVIEW);
     gl.glLoadIdentity();
-    GLuint t = texture(rgba, cols, rows);
+    const Texture t = texture(rgba, cols, rows);
     gl.glEnable(GL_TEXTURE_2D);
     gl.glBegin(GL_QUADS);
     gl.glTexCoord2f(0, 1);
@@ -234,9 +264,7 @@ struct Renderer::Impl {
     gl.glVertex3f(0, static_cast<float>(h), 0);
     gl.glEnd();
     gl.glDisable(GL_TEXTURE_2D);
-    Image img = read();
-    gl.glDeleteTextures(1, &t);
-    return img;
+    return read();
   }
 
   void box(double cx, double cy, double yaw, double len, double wid, double hgt, Rgb col) {
@@ -359,7 +387,7 @@ Image Renderer::scene(const SceneView& view, int width, int height, const ChaseC
   gl.glLoadMatrixd(V.data());
 
   // The eOGM on the ground, pushed back in depth so ground points and boxes win.
-  GLuint tex = 0;
+  Texture tex;
   if (view.eogm) {
     const auto& g = *view.eogm;
     const std::size_t cells = g.spec.cellCount();
@@ -427,9 +455,7 @@ Image Renderer::scene(const SceneView& view, int width, int height, const ChaseC
       im.box(a.x, a.y, a.yaw, a.length, a.width, agentHeight(a.cls), smgmPalette()[agentSmgm(a.cls)]);
   im.box(0, 0, 0, view.ego_length, view.ego_width, view.ego_height, smgmPalette()[10]);
 
-  Image img = im.read();
-  if (tex) gl.glDeleteTextures(1, &tex);
-  return img;
+  return im.read();
 }
 
 }  // namespace ogm::eval
