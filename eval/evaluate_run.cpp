@@ -34,6 +34,7 @@ struct Scored {
   core::LabelVariant variant = core::LabelVariant::kFull;
   std::vector<SemanticAccumulator> sem;  // one per thread, when sem_classes > 0
   double baseline_ms = 0;                // summed baseline time
+  std::vector<SampleScores> per_sample;  // by sample index: threads write distinct entries
 };
 
 std::vector<float> runBaseline(int which, const float* observed, int obs, const core::GridSpec& g, int steps,
@@ -130,7 +131,8 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
     io::ensureWritableDir(parent);
   }
   bool any_semantic = false;
-  for (auto& s : scored)
+  for (auto& s : scored) {
+    s.per_sample.resize(n);
     for (int t = 0; t < threads; ++t) {
       s.acc.emplace_back(spec, steps, o.config.metrics);
       if (s.sem_classes > 0) {
@@ -138,6 +140,7 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
         any_semantic = true;
       }
     }
+  }
 
   // Qualitative cases: the samples with the most dynamic cells over the horizon.
   std::vector<std::pair<std::size_t, std::size_t>> dyn_count;  // (count, index)
@@ -187,7 +190,7 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
           }
           v.pred_eogm = preds[si][i].data();
-          s.acc[static_cast<std::size_t>(t)].add(v);
+          s.per_sample[first + i] = s.acc[static_cast<std::size_t>(t)].add(v);
           if (s.sem_classes > 0) {
             s.sem[static_cast<std::size_t>(t)].add(smgm + static_cast<std::size_t>(obs) * cells,
                                                    smgm + static_cast<std::size_t>(obs - 1) * cells,
@@ -265,7 +268,8 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
       m.semantic = s.sem[0].summary();
     }
     m.latency_ms = s.baseline >= 0 ? s.baseline_ms / static_cast<double>(n) : s.latency_ms;
-    in.models.push_back(m);
+    m.per_sample = std::move(s.per_sample);
+    in.models.push_back(std::move(m));
   }
   // Qualitative cases, re-read and re-predicted (cheap: a handful of samples).
   std::stable_sort(dyn_count.begin(), dyn_count.end(), [](const auto& a, const auto& b) { return a.first > b.first; });

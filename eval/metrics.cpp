@@ -182,7 +182,7 @@ MetricsAccumulator::MetricsAccumulator(const core::GridSpec& spec, int steps, co
   p_pred_.resize(spec_.cellCount());
 }
 
-void MetricsAccumulator::add(const SampleView& s) {
+SampleScores MetricsAccumulator::add(const SampleView& s) {
   if (!s.gt_eogm || !s.pred_eogm || !s.dynamic_mask)
     throw core::Error("MetricsAccumulator::add: ground truth, prediction and dynamic mask are required");
   if (s.agents && s.max_agents < 0)
@@ -268,10 +268,12 @@ void MetricsAccumulator::add(const SampleView& s) {
       p.held += static_cast<double>(held) >= cfg_.persistence_fraction * static_cast<double>(seen);
     }
   }
-  mse_all_.add(mse_sum / steps_);
-  is_all_.add(is_sum / steps_);
-  dyn_all_.add(dyn_sum / steps_);
+  const SampleScores scores{mse_sum / steps_, is_sum / steps_, dyn_sum / steps_};
+  mse_all_.add(scores.mse);
+  is_all_.add(scores.is);
+  dyn_all_.add(scores.dynamic_mse);
   ++samples_;
+  return scores;
 }
 
 void MetricsAccumulator::merge(const MetricsAccumulator& o) {

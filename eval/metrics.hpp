@@ -104,6 +104,12 @@ struct MetricsSummary {
   Persistence persistenceTotal(int cls) const;
 };
 
+/// One sample's scores, each its mean over the predicted steps: what the "over samples"
+/// statistics average, kept per sample for paired comparisons of models on the same samples.
+struct SampleScores {
+  double mse = 0, is = 0, dynamic_mse = 0;
+};
+
 /// One test sample's predicted horizon. Pointers are borrowed; layouts are the dataset's.
 struct SampleView {
   const float* gt_eogm = nullptr;              ///< [steps, 2, H, W] ground truth of the predicted frames
@@ -124,8 +130,9 @@ class MetricsAccumulator {
   /// (unknown cells have p(O) = 0.5 and must never count as held).
   explicit MetricsAccumulator(const core::GridSpec& spec, int steps = 15, const core::MetricsConfig& cfg = {});
 
-  /// Score one sample; throws core::Error for missing arrays or an agent class out of range.
-  void add(const SampleView& s);
+  /// Score one sample and return its scores; throws core::Error for missing arrays or an
+  /// agent class out of range.
+  SampleScores add(const SampleView& s);
   /// Add another accumulator's samples; throws core::Error if specs or steps differ.
   void merge(const MetricsAccumulator& other);
   MetricsSummary summary() const;

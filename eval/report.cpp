@@ -216,6 +216,15 @@ json metricsJson(const ReportInput& in) {
     e["mse"] = cellJson(m.metrics.mse);
     e["is"] = statJson(m.metrics.is);
     e["dynamic_mse"] = cellJson(m.metrics.dynamic_mse);
+    if (!m.per_sample.empty()) {  // each scored sample's step means, in split order: paired comparisons
+      json mse = json::array(), is = json::array(), dyn = json::array();
+      for (const auto& s : m.per_sample) {
+        mse.push_back(s.mse);
+        is.push_back(s.is);
+        dyn.push_back(s.dynamic_mse);
+      }
+      e["per_sample"] = {{"mse", mse}, {"is", is}, {"dynamic_mse", dyn}};
+    }
     json miss = json::object();
     for (std::size_t c = 0; c < 3; ++c) miss[kIsClassNames[c]] = m.metrics.is_missing_in_pred[c];
     e["is_missing_in_pred"] = miss;

@@ -21,6 +21,8 @@ struct ModelResult {
   std::string kind;    ///< "model" | "pred" | "baseline"
   std::string source;  ///< checkpoint or prediction file; empty for baselines
   MetricsSummary metrics;
+  /// Per scored sample, in split order (metrics.json `per_sample`): for paired comparisons.
+  std::vector<SampleScores> per_sample;
   double latency_ms = -1;  ///< mean prediction time per sample [ms]; < 0 when not measured
   /// Semantic forecast quality, for predictors that forecast SMGMs (ours, a semantic module).
   std::optional<SemanticSummary> semantic;

@@ -10,6 +10,7 @@
 using ogm::core::GridSpec;
 using ogm::eval::MetricsAccumulator;
 using ogm::eval::Moments;
+using ogm::eval::SampleScores;
 using ogm::eval::SampleView;
 
 namespace {
@@ -54,9 +55,12 @@ TEST(MetricsAccumulator, MseDynamicMseAndCellwiseStderr) {
   s.gt_eogm = gt.data();
   s.pred_eogm = pred.data();
   s.dynamic_mask = mask.data();
-  acc.add(s);
+  const SampleScores one = acc.add(s);
   const auto m = acc.summary();
   EXPECT_EQ(m.samples, 1u);
+  EXPECT_DOUBLE_EQ(one.mse, m.mse.overall.mean);  // the sample's own scores, as averaged
+  EXPECT_DOUBLE_EQ(one.dynamic_mse, m.dynamic_mse.overall.mean);
+  EXPECT_DOUBLE_EQ(one.is, m.is.overall.mean);
   EXPECT_DOUBLE_EQ(m.mse.overall.mean, 0.125);
   EXPECT_DOUBLE_EQ(m.mse.per_step.at(0).mean, 0.125);
   EXPECT_DOUBLE_EQ(m.dynamic_mse.overall.mean, 0.0625);  // only the masked cell: 0.25 / 4

@@ -220,6 +220,18 @@ class ResultsTables(unittest.TestCase):
         doc["evaluations"] = []
         self.assertIn("not yet answerable", self.rt.block_verdict(doc, ""))
 
+    def test_verdict_states_the_paired_difference_and_whether_it_is_noise(self):
+        doc = fixture()
+        doc["evaluations"][0]["paired"] = {"ours": {"prednet": {
+            "mse": {"diff": 0.005, "stderr": 0.001, "samples": 40},   # 5 standard errors
+            "is": {"diff": 1.0, "stderr": 0.8, "samples": 40}}}}      # 1.25: within noise
+        v = self.rt.block_verdict(doc, "")
+        self.assertIn("MSE lower by 20.0 % (paired over 40 samples: 0.500 ± 0.100 ×10⁻², 5.0 standard errors)", v)
+        self.assertIn("IS lower by 16.7 % (paired over 40 samples: 1.000 ± 0.800, 1.2 standard errors, within noise)",
+                      v)
+        self.assertIn("dynamic MSE lower by 20.0 % (as", v)  # no paired figure: the plain reduction only
+        self.assertIn("not evidence either way", v)
+
     def test_qualitative_names_the_missing_manoeuvre(self):
         doc = fixture()
         doc["evaluations"][0]["qualitative"] = [
@@ -294,6 +306,23 @@ class CollectResults(unittest.TestCase):
             c = cr.compute(run, {}, t)
             row = next(r for r in c["steps"] if r["name"] == "train prednet")
             self.assertAlmostEqual(row["estimate_s"], 10.0 + 80 / 2.0 + 20 / 1.0)
+
+
+    def test_paired_differences_over_the_same_samples(self):
+        cr = load_script("collect-results")
+        ours = {"per_sample": {"mse": [1.0, 2.0, 3.0, 4.0], "is": [1.0], "dynamic_mse": [0.1, 0.2, 0.3, 0.4]}}
+        prednet = {"per_sample": {"mse": [2.0, 2.5, 4.0, 4.5], "is": [2.0], "dynamic_mse": [0.1, 0.2, 0.3]}}
+        p = cr.paired({"ours": ours, "prednet": prednet, "persistence": {}}, {})
+        self.assertEqual(list(p), ["ours"])
+        self.assertEqual(list(p["ours"]), ["prednet"])  # rows without per-sample scores are skipped
+        mse = p["ours"]["prednet"]["mse"]  # differences 1.0, 0.5, 1.0, 0.5
+        self.assertAlmostEqual(mse["diff"], 0.75)
+        self.assertAlmostEqual(mse["stderr"], (1 / 12) ** 0.5 / 2)  # sample variance 1/12, n = 4
+        self.assertEqual(mse["samples"], 4)
+        self.assertNotIn("is", p["ours"]["prednet"])           # one sample: no standard error
+        self.assertNotIn("dynamic_mse", p["ours"]["prednet"])  # different sample counts: not paired
+        renamed = cr.paired({"ours": ours, "b": prednet}, {"b": "prednet-quarter"})
+        self.assertIn("prednet-quarter", renamed["ours"])
 
 
 class VerifyModels(unittest.TestCase):

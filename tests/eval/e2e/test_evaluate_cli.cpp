@@ -36,6 +36,15 @@ TEST(EvaluateCli, PredFileAndBaselines) {
   const auto j = nlohmann::json::parse(f);
   EXPECT_EQ(j["model_order"].size(), 3u);
   EXPECT_EQ(j["models"]["user_model"]["mse"]["per_step"].size(), 15u);
+  // per-sample scores, in split order: their mean is the table's, for every model
+  for (const auto& [name, m] : j["models"].items()) {
+    const auto& ps = m["per_sample"]["mse"];
+    ASSERT_EQ(ps.size(), j["samples"].get<std::size_t>()) << name;
+    double sum = 0;
+    for (const auto& v : ps) sum += v.get<double>();
+    EXPECT_NEAR(sum / static_cast<double>(ps.size()), m["mse"]["mean"].get<double>(), 1e-12) << name;
+    EXPECT_EQ(m["per_sample"]["dynamic_mse"].size(), ps.size()) << name;
+  }
   EXPECT_TRUE(j["provenance"].contains("mesa"));
   for (const char* name : {"table.md", "per_step.csv", "index.html", "is.png"}) EXPECT_TRUE(fs::exists(out / name));
   // baselines none + no pred: nothing to score
