@@ -323,6 +323,20 @@ class CollectResults(unittest.TestCase):
         self.assertNotIn("dynamic_mse", p["ours"]["prednet"])  # different sample counts: not paired
         renamed = cr.paired({"ours": ours, "b": prednet}, {"b": "prednet-quarter"})
         self.assertIn("prednet-quarter", renamed["ours"])
+        # ours rows are compared with each other too (semantic inputs, variants)
+        both = cr.paired({"ours": ours, "ours-oracle-semantics": prednet}, {})
+        self.assertAlmostEqual(both["ours"]["ours-oracle-semantics"]["mse"]["diff"], 0.75)
+        self.assertAlmostEqual(both["ours-oracle-semantics"]["ours"]["mse"]["diff"], -0.75)
+
+    def test_paired_block_rows_and_missing_scores(self):
+        rt = load_script("results-tables")
+        doc = fixture()
+        self.assertIn("no per-sample scores", rt.block_paired(doc, "test"))
+        doc["evaluations"][0]["paired"] = {"ours": {"prednet": {
+            "mse": {"diff": 0.005, "stderr": 0.001, "samples": 40}}}}
+        t = rt.block_paired(doc, "test")
+        self.assertIn("| " + rt.name("ours") + " | " + rt.name("prednet") + " | 0.500 ± 0.100 (5.0) | – | – |", t)
+        self.assertIn("not run yet", rt.block_paired(doc, "nope"))
 
 
 class VerifyModels(unittest.TestCase):
