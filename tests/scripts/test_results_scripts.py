@@ -201,6 +201,10 @@ class ResultsTables(unittest.TestCase):
         self.assertEqual(rows[2], "| longer stage 2 | `fix` | 3.000 / 5.00 / 2.000 | 4.000 / 4.00 / 2.000 | "
                                   "25.0 % / -25.0 % / 0.0 % | 20.0 % / 16.7 % / 20.0 % (`ours` vs `prednet`) |")
         self.assertEqual(rows[3], "| wide | `fix-wide` (not run yet) | – | – | – | `variants` not run yet |")
+        # with per-sample scores, each gap also in paired standard errors
+        doc["evaluations"][-1]["paired"] = {"ours-s2": {"prednet-s2": {"mse": {"diff": 0.01, "stderr": 0.004,
+                                                                               "samples": 9}}}}
+        self.assertIn("| 25.0 % (2.5 se) / -25.0 % / 0.0 % |", self.rt.block_fixes(doc, "").splitlines()[2])
 
     def test_ablations_list_missing_evaluations(self):
         doc = fixture()
