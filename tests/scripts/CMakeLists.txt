@@ -16,8 +16,12 @@ add_test(NAME results_scripts_unit
 add_test(NAME suite_spread_unit
          COMMAND ${Python3_EXECUTABLE} -m unittest -v test_suite_spread
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(results_tables_up_to_date results_scripts_unit suite_spread_unit PROPERTIES LABELS unit
-                                                                                         TIMEOUT 120)
+# scripts/run-state (the run folder's durable subset, results/run-state/) on a fixture folder.
+add_test(NAME run_state_unit
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_run_state
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(results_tables_up_to_date results_scripts_unit suite_spread_unit run_state_unit
+                     PROPERTIES LABELS unit TIMEOUT 120)
 # The shipped checkpoints (assets/models/) re-evaluated against the figures in docs/MODELS.md.
 add_test(NAME shipped_models_verify COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/verify-models
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

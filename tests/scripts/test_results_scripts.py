@@ -332,6 +332,32 @@ class CollectResults(unittest.TestCase):
         self.assertAlmostEqual(both["ours"]["ours-oracle-semantics"]["mse"]["diff"], 0.75)
         self.assertAlmostEqual(both["ours-oracle-semantics"]["ours"]["mse"]["diff"], -0.75)
 
+    def test_entries_whose_run_files_are_gone_are_carried_and_marked(self):
+        cr = load_script("collect-results")
+        prev = fixture()
+        prev["status"]["as_of"] = "earlier"
+        prev["training"] = [{"name": "prednet", "state": "finished"}, {"name": "ours", "state": "in progress"}]
+        prev["compute"]["steps"] = [{"name": "data-noisy", "state": "done", "estimate_s": 100.0},
+                                    {"name": "train ours", "state": "in progress", "estimate_s": 1000.0}]
+        doc = {"datasets": [], "training": [{"name": "ours", "state": "not started"}], "evaluations": [],
+               "ablations": [], "fixes": [], "noise": None, "noise_uniform": None, "smgm_quality": None,
+               "compute": {"steps": [{"name": "train ours", "state": "pending", "estimate_s": 2000.0}],
+                           "machine": None}}
+        carried = cr.carry_over(doc, prev)
+        # what the run folder produces again replaces the earlier entry; the rest is kept, marked
+        self.assertEqual([t["name"] for t in doc["training"]], ["ours", "prednet"])
+        self.assertNotIn("carried", doc["training"][0])
+        self.assertEqual(doc["training"][1]["carried"], "earlier")
+        self.assertEqual(doc["evaluations"][0]["name"], "test")
+        self.assertEqual(doc["noise"]["carried"], "earlier")
+        self.assertEqual(doc["ablations"], [{"model": "ours", "evaluation": "test", "carried": "earlier"}])
+        self.assertAlmostEqual(doc["compute"]["total_estimate_s"], 2100.0)
+        self.assertEqual(carried["training"], ["prednet"])
+        self.assertEqual(carried["compute"], ["data-noisy"])
+        doc["carried"] = carried
+        self.assertIn("training: prednet", cr.auto_notes(doc)[-1])
+        self.assertEqual(cr.carry_over(doc, None), {})
+
     def test_paired_block_rows_and_missing_scores(self):
         rt = load_script("results-tables")
         doc = fixture()

@@ -1,0 +1,95 @@
+"""scripts/run-state: the run folder's durable subset saved into, and restored from, a state
+folder (standard library only)."""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+SCRIPT = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "run-state")
+
+
+def write(path, data):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "wb") as f:
+        f.write(data)
+
+
+def tree(root):
+    out = {}
+    for d, _, files in os.walk(root):
+        for fn in files:
+            p = os.path.join(d, fn)
+            with open(p, "rb") as f:
+                out[os.path.relpath(p, root)] = f.read()
+    return out
+
+
+class RunStateTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.run_dir = os.path.join(self.tmp.name, "run")
+        self.state = os.path.join(self.tmp.name, "state")
+        kept = {
+            "grid-noise.yaml": b"smgm: {}\n", "noise.json": b"{}", "steps.jsonl": b"{}\n",
+            "data/noisy.meta.json": b"{}", "data/noisy.hash.json": b"{}",
+            "models/ours.last.h5": b"\x89HDF resume", "models/ours.h5": b"\x89HDF best",
+            "models/ours.log.json": b"{}", "models/prednet.done": b"",
+            "eval/test.meta.json": b"{}", "eval/test/metrics.json": b"{\"models\": {}}",
+            "calib/pair/noisy.quality.json": b"{}",
+        }
+        dropped = {
+            "data/noisy.h5": b"dataset", "eval/test/curve_mse.png": b"png", "logs/train-ours.log": b"log",
+            "models/ours.last.h5.tmp-12": b"half", "eval/test/sub/metrics.json": b"{}", "hash/noisy.h5": b"x",
+        }
+        for rel, data in {**kept, **dropped}.items():
+            write(os.path.join(self.run_dir, rel), data)
+        self.kept = {os.path.normpath(k): v for k, v in kept.items()}
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def call(self, *args):
+        return subprocess.run([sys.executable, SCRIPT, *args, "--run", self.run_dir, "--state", self.state],
+                              capture_output=True, text=True)
+
+    def test_save_keeps_the_durable_subset_and_restore_brings_it_back(self):
+        self.assertEqual(self.call("save").returncode, 0)
+        saved = tree(self.state)
+        saved.pop("MANIFEST.json")
+        self.assertEqual(saved, self.kept)
+        fresh = os.path.join(self.tmp.name, "fresh")
+        r = subprocess.run([sys.executable, SCRIPT, "restore", "--run", fresh, "--state", self.state],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(tree(fresh), self.kept)
+
+    def test_restore_never_overwrites_what_the_run_folder_has(self):
+        self.call("save")
+        write(os.path.join(self.run_dir, "models", "ours.last.h5"), b"newer")
+        os.remove(os.path.join(self.run_dir, "models", "ours.h5"))
+        self.assertEqual(self.call("restore").returncode, 0)
+        got = tree(self.run_dir)
+        self.assertEqual(got[os.path.join("models", "ours.last.h5")], b"newer")
+        self.assertEqual(got[os.path.join("models", "ours.h5")], b"\x89HDF best")
+
+    def test_save_removes_what_the_run_folder_no_longer_holds(self):
+        self.call("save")
+        os.remove(os.path.join(self.run_dir, "models", "ours.last.h5"))
+        self.call("save")
+        self.assertNotIn(os.path.join("models", "ours.last.h5"), tree(self.state))
+
+    def test_a_damaged_state_file_is_one_line_and_exit_2(self):
+        self.call("save")
+        write(os.path.join(self.state, "models", "ours.h5"), b"damaged")
+        fresh = os.path.join(self.tmp.name, "fresh")
+        r = subprocess.run([sys.executable, SCRIPT, "restore", "--run", fresh, "--state", self.state],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 2)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1)
+        self.assertIn("models/ours.h5", r.stderr)
+        self.assertIn("SHA-256", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()
