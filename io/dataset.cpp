@@ -81,10 +81,13 @@ class ChunkEncoder {
     if (level_ != level) {
       if (level_ >= 0) deflateEnd(&zs_);
       zs_ = z_stream{};
-      if (deflateInit(&zs_, level) != Z_OK) throw core::Error("encodeSequence(...) : zlib initialisation failed");
+      if (const int rc = deflateInit(&zs_, level); rc != Z_OK) {
+        throw core::Error("encodeSequence(...) : zlib deflateInit at level " + std::to_string(level) + " returned " +
+                          std::to_string(rc));
+      }
       level_ = level;
-    } else if (deflateReset(&zs_) != Z_OK) {
-      throw core::Error("encodeSequence(...) : zlib reset failed");
+    } else if (const int rc = deflateReset(&zs_); rc != Z_OK) {
+      throw core::Error("encodeSequence(...) : zlib deflateReset returned " + std::to_string(rc));
     }
     const std::size_t bound = deflateBound(&zs_, static_cast<uLong>(bytes));
     if (out_size_ < bound) {
@@ -95,7 +98,10 @@ class ChunkEncoder {
     zs_.avail_in = static_cast<uInt>(bytes);
     zs_.next_out = out_.get();
     zs_.avail_out = static_cast<uInt>(bound);
-    if (::deflate(&zs_, Z_FINISH) != Z_STREAM_END) throw core::Error("encodeSequence(...) : zlib compression failed");
+    if (const int rc = ::deflate(&zs_, Z_FINISH); rc != Z_STREAM_END) {
+      throw core::Error("encodeSequence(...) : zlib deflate of " + std::to_string(bytes) + " bytes returned " +
+                        std::to_string(rc) + " (expected Z_STREAM_END)");
+    }
     return std::vector<std::uint8_t>(out_.get(), out_.get() + zs_.total_out);
   }
   /// Shuffle (byte j of element i goes to j * n + i, HDF5's shuffle filter) and deflate.
