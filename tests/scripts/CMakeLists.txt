@@ -25,7 +25,11 @@ set_tests_properties(results_tables_up_to_date results_scripts_unit suite_spread
 # The shipped checkpoints (assets/models/) re-evaluated against the figures in docs/MODELS.md.
 add_test(NAME shipped_models_verify COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/verify-models
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(shipped_models_verify PROPERTIES LABELS unit TIMEOUT 300
+# scripts/export-models on a run folder restored from those checkpoints keeps their rows.
+add_test(NAME export_models_restored
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v test_export_models
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(shipped_models_verify export_models_restored PROPERTIES LABELS unit TIMEOUT 300
                      ENVIRONMENT "OGMSIM=$<TARGET_FILE:ogmsim>")
 # scripts/reproduce's dataset helpers (scripts/reproduce-tools) on small HDF5 fixtures. They
 # need h5py and numpy (Debian's python3-h5py, python3-numpy from scripts/setup): use the first

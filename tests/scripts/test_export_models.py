@@ -1,0 +1,53 @@
+"""scripts/export-models on a run folder restored from the shipped checkpoints (a lost
+machine, scripts/reproduce-lanes): the shipped rows stay as they are, nothing is retrained.
+Needs the ogmsim binary (OGMSIM, set by CTest), which re-evaluates the rows on the committed
+verification file."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SCRIPT = os.path.join(ROOT, "scripts", "export-models")
+BEGIN = "<!-- verify-models:begin"
+
+
+def block(path):
+    text = open(path, encoding="utf-8").read()
+    body = text[text.index("\n", text.index(BEGIN)) + 1: text.index("<!-- verify-models:end")]
+    return json.loads(body.strip().removeprefix("```json").removesuffix("```"))
+
+
+class ExportRestored(unittest.TestCase):
+    def test_a_restored_shipped_checkpoint_keeps_its_row(self):
+        shipped = block(os.path.join(ROOT, "docs", "MODELS.md"))["models"]
+        with tempfile.TemporaryDirectory() as tmp:
+            models = os.path.join(tmp, "run", "models")
+            os.makedirs(models)
+            for name in shipped:
+                shutil.copyfile(os.path.join(ROOT, shipped[name]["file"]), os.path.join(models, name + ".h5"))
+                open(os.path.join(models, name + ".done"), "w").close()
+                with open(os.path.join(models, name + ".meta.json"), "w") as f:
+                    # a data file that does not exist: retraining or re-exporting would fail
+                    json.dump({"model": name, "data": "runs/lost/data.h5", "config": "predictor/configs/cpu.yaml"}, f)
+            doc = os.path.join(tmp, "MODELS.md")
+            shutil.copyfile(os.path.join(ROOT, "docs", "MODELS.md"), doc)
+            r = subprocess.run([sys.executable, SCRIPT, "--run", os.path.join(tmp, "run"), "--models",
+                                ",".join(shipped), "--doc", doc, "--assets", os.path.join(tmp, "assets")],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            got = block(doc)["models"]
+            self.assertEqual(sorted(got), sorted(shipped))
+            for name, m in shipped.items():
+                self.assertEqual(got[name]["row"], m["row"])
+                self.assertEqual(got[name]["sha256"], m["sha256"])
+                for k in ("mse", "is", "dynamic_mse"):
+                    self.assertAlmostEqual(got[name][k], m[k], delta=1e-4)
+            self.assertFalse(os.listdir(os.path.join(tmp, "assets")))  # nothing re-exported
+
+
+if __name__ == "__main__":
+    unittest.main()
