@@ -343,7 +343,16 @@ class CollectResults(unittest.TestCase):
                "ablations": [], "fixes": [], "noise": None, "noise_uniform": None, "smgm_quality": None,
                "compute": {"steps": [{"name": "train ours", "state": "pending", "estimate_s": 2000.0}],
                            "machine": None}}
+        pairs = {"a": "noisy.h5", "b": "noisy-uniform.h5", "identical": True, "splits": {}}
+        prev["datasets"] = [{"name": "noisy", "content_hash": "h1", "pairs": pairs},
+                            {"name": "heldout", "content_hash": "h2", "pairs": pairs}]
+        doc["datasets"] = [{"name": "noisy", "state": "done", "content_hash": "h1", "pairs": None},
+                           {"name": "heldout", "state": "done", "content_hash": "other", "pairs": None}]
         carried = cr.carry_over(doc, prev)
+        # a dataset remade bit for bit keeps the earlier pair check; a different one does not
+        self.assertEqual(doc["datasets"][0]["pairs"]["carried"], "earlier")
+        self.assertIsNone(doc["datasets"][1]["pairs"])
+        self.assertNotIn("datasets", carried)
         # what the run folder produces again replaces the earlier entry; the rest is kept, marked
         self.assertEqual([t["name"] for t in doc["training"]], ["ours", "prednet"])
         self.assertNotIn("carried", doc["training"][0])
@@ -357,6 +366,10 @@ class CollectResults(unittest.TestCase):
         doc["carried"] = carried
         self.assertIn("training: prednet", cr.auto_notes(doc)[-1])
         self.assertEqual(cr.carry_over(doc, None), {})
+        rt = load_script("results-tables")
+        table = rt.block_training(doc, None)
+        self.assertIn("| finished (record of earlier; its files were lost with the machine) |", table)
+        self.assertIn("| not started |", table)
 
     def test_paired_block_rows_and_missing_scores(self):
         rt = load_script("results-tables")
