@@ -371,6 +371,27 @@ class CollectResults(unittest.TestCase):
         self.assertIn("| finished (record of earlier; its files were lost with the machine) |", table)
         self.assertIn("| not started |", table)
 
+    def test_a_retrained_run_is_compared_with_the_lost_one(self):
+        cr, rt = load_script("collect-results"), load_script("results-tables")
+        curve = [{"passes": 500 * (i + 1), "stage": 1, "val_loss": 1.0 / (i + 1)} for i in range(4)]
+        prev = {"status": {"as_of": "lost"}, "training": [{"name": "ours", "state": "in progress", "val_curve": curve}]}
+        rerun = [dict(curve[0]), dict(curve[1], val_loss=0.51)]
+        doc = {"datasets": [], "evaluations": [], "ablations": [], "fixes": [], "compute": {"steps": []},
+               "training": [{"name": "ours", "state": "in progress", "val_curve": rerun}]}
+        cr.carry_over(doc, prev)
+        self.assertEqual(doc["training"][0]["previous_run"], {"as_of": "lost", "val_curve": curve})
+        self.assertIn("| `ours` | lost | 4 / 2 | 2 | 1 | 1000 passes: 0.5 / 0.51 |", rt.block_reruns(doc, None))
+        # the next collection keeps the lost curve; a plain resume (a longer curve) records none
+        again = {"datasets": [], "evaluations": [], "ablations": [], "fixes": [], "compute": {"steps": []},
+                 "training": [{"name": "ours", "state": "in progress", "val_curve": curve + curve}]}
+        cr.carry_over(again, doc | {"status": {"as_of": "later"}})
+        self.assertEqual(again["training"][0]["previous_run"]["as_of"], "lost")
+        fresh = {"datasets": [], "evaluations": [], "ablations": [], "fixes": [], "compute": {"steps": []},
+                 "training": [{"name": "ours", "state": "in progress", "val_curve": curve + curve}]}
+        cr.carry_over(fresh, prev)
+        self.assertNotIn("previous_run", fresh["training"][0])
+        self.assertIn("No run has been retrained", rt.block_reruns({"training": []}, None))
+
     def test_paired_block_rows_and_missing_scores(self):
         rt = load_script("results-tables")
         doc = fixture()
