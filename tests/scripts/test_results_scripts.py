@@ -346,12 +346,19 @@ class CollectResults(unittest.TestCase):
         pairs = {"a": "noisy.h5", "b": "noisy-uniform.h5", "identical": True, "splits": {}}
         prev["datasets"] = [{"name": "noisy", "content_hash": "h1", "pairs": pairs},
                             {"name": "heldout", "content_hash": "h2", "pairs": pairs}]
-        doc["datasets"] = [{"name": "noisy", "state": "done", "content_hash": "h1", "pairs": None},
-                           {"name": "heldout", "state": "done", "content_hash": "other", "pairs": None}]
+        prev["datasets"].append({"name": "true", "content_hash": "h3", "pairs": pairs})
+        doc["datasets"] = [{"name": "noisy", "state": "done", "content_hash": "h1", "content_hash_measured": True,
+                            "pairs": None},
+                           {"name": "heldout", "state": "done", "content_hash": "other", "content_hash_measured": True,
+                            "pairs": None},
+                           # a hash only named by checkpoint headers is not a measurement of this file
+                           {"name": "true", "state": "done", "content_hash": "h3", "content_hash_measured": False,
+                            "pairs": None}]
         carried = cr.carry_over(doc, prev)
         # a dataset remade bit for bit keeps the earlier pair check; a different one does not
         self.assertEqual(doc["datasets"][0]["pairs"]["carried"], "earlier")
         self.assertIsNone(doc["datasets"][1]["pairs"])
+        self.assertIsNone(doc["datasets"][2]["pairs"])
         self.assertNotIn("datasets", carried)
         # what the run folder produces again replaces the earlier entry; the rest is kept, marked
         self.assertEqual([t["name"] for t in doc["training"]], ["ours", "prednet"])
@@ -364,7 +371,14 @@ class CollectResults(unittest.TestCase):
         self.assertEqual(carried["training"], ["prednet"])
         self.assertEqual(carried["compute"], ["data-noisy"])
         doc["carried"] = carried
-        self.assertIn("training: prednet", cr.auto_notes(doc)[-1])
+        notes = cr.auto_notes(doc)
+        self.assertIn("training: prednet", notes[-1])
+        # the counts are of this machine's run folder: the carried prednet is not "finished" here
+        self.assertIn("Training on this machine: 0 module runs started, 0 finished", " ".join(notes))
+        dropped = {"datasets": [], "training": [], "evaluations": [], "ablations": [], "fixes": [],
+                   "noise": None, "noise_uniform": None, "smgm_quality": None, "compute": {"steps": []}}
+        cr.carry_over(dropped, prev, drop={"prednet"})
+        self.assertEqual([t["name"] for t in dropped["training"]], ["ours"])
         self.assertEqual(cr.carry_over(doc, None), {})
         rt = load_script("results-tables")
         table = rt.block_training(doc, None)
@@ -390,7 +404,36 @@ class CollectResults(unittest.TestCase):
                  "training": [{"name": "ours", "state": "in progress", "val_curve": curve + curve}]}
         cr.carry_over(fresh, prev)
         self.assertNotIn("previous_run", fresh["training"][0])
+        # a lost run carried in an earlier collection keeps the date of its own record
+        prev["training"][0]["carried"] = "session 9"
+        late = {"datasets": [], "evaluations": [], "ablations": [], "fixes": [], "compute": {"steps": []},
+                "training": [{"name": "ours", "state": "in progress", "val_curve": rerun}]}
+        cr.carry_over(late, prev)
+        self.assertEqual(late["training"][0]["previous_run"]["as_of"], "session 9")
         self.assertIn("No run has been retrained", rt.block_reruns({"training": []}, None))
+
+    def test_a_restored_evaluation_keeps_its_published_figures(self):
+        cr = load_script("collect-results")
+        with tempfile.TemporaryDirectory() as tmp:
+            run, figs = os.path.join(tmp, "run"), os.path.join(tmp, "figs")
+            os.makedirs(os.path.join(run, "eval", "test"))
+            os.makedirs(os.path.join(figs, "test"))
+            with open(os.path.join(run, "eval", "test.meta.json"), "w") as f:
+                json.dump({"title": "Test"}, f)
+            with open(os.path.join(run, "eval", "test", "metrics.json"), "w") as f:  # metrics, no images
+                json.dump({"models": {}, "model_order": [], "samples": 1}, f)
+            for fn in ("qualitative_3.png", "curve_mse.png", "stale.png"):
+                open(os.path.join(figs, "test", fn), "w").close()
+            earlier = {"name": "test", "qualitative": [{"sample": 3, "file": "docs/results/test/qualitative_3.png"}],
+                       "curves": {"curve_mse": "docs/results/test/curve_mse.png"}}
+            old_figures, cr.FIGURES = cr.FIGURES, figs
+            try:
+                ev = cr.evaluations(run, keep_figures=[earlier])
+            finally:
+                cr.FIGURES = old_figures
+            self.assertEqual(ev[0]["qualitative"], earlier["qualitative"])
+            self.assertEqual(ev[0]["curves"], earlier["curves"])
+            self.assertEqual(sorted(os.listdir(os.path.join(figs, "test"))), ["curve_mse.png", "qualitative_3.png"])
 
     def test_paired_block_rows_and_missing_scores(self):
         rt = load_script("results-tables")

@@ -32,7 +32,7 @@ class RunStateTest(unittest.TestCase):
         self.state = os.path.join(self.tmp.name, "state")
         kept = {
             "grid-noise.yaml": b"smgm: {}\n", "noise.json": b"{}", "steps.jsonl": b"{}\n",
-            "data/noisy.meta.json": b"{}", "data/noisy.hash.json": b"{}",
+            "data/noisy.meta.json": b"{}", "data/noisy.stats.json": b"{}",
             "models/ours.last.h5": b"\x89HDF resume", "models/ours.h5": b"\x89HDF best",
             "models/ours.log.json": b"{}", "models/prednet.done": b"",
             "eval/test.meta.json": b"{}", "eval/test/metrics.json": b"{\"models\": {}}",
@@ -40,7 +40,9 @@ class RunStateTest(unittest.TestCase):
         }
         dropped = {
             "data/noisy.h5": b"dataset", "eval/test/curve_mse.png": b"png", "logs/train-ours.log": b"log",
-            "models/ours.last.h5.tmp-12": b"half", "eval/test/sub/metrics.json": b"{}", "hash/noisy.h5": b"x",
+            "models/.ours.last.h5.tmp-12-3": b"half", "eval/test/sub/metrics.json": b"{}", "hash/noisy.h5": b"x",
+            # measurements of the dataset file: remade with it, never restored
+            "data/noisy.hash.json": b"{}", "data/noisy.pairs.json": b"{}",
         }
         for rel, data in {**kept, **dropped}.items():
             write(os.path.join(self.run_dir, rel), data)
@@ -73,11 +75,26 @@ class RunStateTest(unittest.TestCase):
         self.assertEqual(got[os.path.join("models", "ours.last.h5")], b"newer")
         self.assertEqual(got[os.path.join("models", "ours.h5")], b"\x89HDF best")
 
-    def test_save_removes_what_the_run_folder_no_longer_holds(self):
+    def test_save_drops_what_the_run_folder_no_longer_holds_only_with_prune(self):
         self.call("save")
         os.remove(os.path.join(self.run_dir, "models", "ours.last.h5"))
-        self.call("save")
+        # a run folder that has not restored (a new machine) must not empty the state
+        r = self.call("save")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("models/ours.last.h5", r.stderr)
+        self.assertIn(os.path.join("models", "ours.last.h5"), tree(self.state))
+        self.assertEqual(self.call("save", "--prune").returncode, 0)
         self.assertNotIn(os.path.join("models", "ours.last.h5"), tree(self.state))
+
+    def test_the_manifest_hashes_what_was_copied(self):
+        self.call("save")
+        write(os.path.join(self.run_dir, "models", "ours.log.json"), b"{\"epochs\": [1]}")
+        self.assertEqual(self.call("save").returncode, 0)
+        fresh = os.path.join(self.tmp.name, "fresh")
+        r = subprocess.run([sys.executable, SCRIPT, "restore", "--run", fresh, "--state", self.state],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(tree(fresh)[os.path.join("models", "ours.log.json")], b"{\"epochs\": [1]}")
 
     def test_a_damaged_state_file_is_one_line_and_exit_2(self):
         self.call("save")
