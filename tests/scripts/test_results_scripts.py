@@ -412,6 +412,30 @@ class CollectResults(unittest.TestCase):
         self.assertEqual(late["training"][0]["previous_run"]["as_of"], "session 9")
         self.assertIn("No run has been retrained", rt.block_reruns({"training": []}, None))
 
+    def test_a_side_record_leaves_the_published_figures_alone(self):
+        # `scripts/reproduce --estimate` writes a record into the run folder; with no
+        # previous record there, nothing is carried, and pruning docs/results/ against it
+        # deleted every carried evaluation's committed figures
+        cr = load_script("collect-results")
+        with tempfile.TemporaryDirectory() as tmp:
+            run, figs = os.path.join(tmp, "run"), os.path.join(tmp, "docs-results")
+            os.makedirs(run)
+            os.makedirs(os.path.join(figs, "baselines-test"))
+            kept = os.path.join(figs, "baselines-test", "mse.png")
+            open(kept, "w").close()
+            side = os.path.join(tmp, "side", "metrics.json")
+            saved = cr.FIGURES, cr.RECORD, sys.argv
+            cr.FIGURES, cr.RECORD = figs, os.path.join(tmp, "results", "metrics.json")
+            sys.argv = ["collect-results", "--run", run, "--out", side, "--as-of", "now"]
+            try:
+                self.assertEqual(cr.default_figures(cr.RECORD), figs)
+                self.assertEqual(cr.default_figures(side), os.path.join(tmp, "side", "figures"))
+                self.assertEqual(cr.main(), 0)
+            finally:
+                cr.FIGURES, cr.RECORD, sys.argv = saved
+            self.assertTrue(os.path.exists(kept))
+            self.assertTrue(os.path.exists(side))
+
     def test_a_restored_evaluation_keeps_its_published_figures(self):
         cr = load_script("collect-results")
         with tempfile.TemporaryDirectory() as tmp:
