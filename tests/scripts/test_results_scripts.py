@@ -393,7 +393,8 @@ class CollectResults(unittest.TestCase):
         doc = {"datasets": [], "evaluations": [], "ablations": [], "fixes": [], "compute": {"steps": []},
                "training": [{"name": "ours", "state": "in progress", "val_curve": rerun}]}
         cr.carry_over(doc, prev)
-        self.assertEqual(doc["training"][0]["previous_run"], {"as_of": "lost", "val_curve": curve})
+        self.assertEqual(doc["training"][0]["previous_run"], {"as_of": "lost", "val_curve": curve,
+                                                              "state": "in progress"})
         self.assertIn("| `ours` | lost | 4 / 2 | 2 | 1 | 1000 passes: 0.5 / 0.51 |", rt.block_reruns(doc, None))
         # the next collection keeps the lost curve; a plain resume (a longer curve) records none
         again = {"datasets": [], "evaluations": [], "ablations": [], "fixes": [], "compute": {"steps": []},
@@ -411,6 +412,69 @@ class CollectResults(unittest.TestCase):
         cr.carry_over(late, prev)
         self.assertEqual(late["training"][0]["previous_run"]["as_of"], "session 9")
         self.assertIn("No run has been retrained", rt.block_reruns({"training": []}, None))
+
+    def test_a_step_not_started_here_keeps_the_lost_machines_wall_time(self):
+        cr = load_script("collect-results")
+        prev = {"status": {"as_of": "session 9"},
+                "compute": {"steps": [{"name": "train ours-4label", "state": "finished", "wall_s": 5664.0,
+                                       "estimate_s": 5664.0},
+                                      {"name": "train ours", "state": "in progress", "wall_s": 900.0}]}}
+        doc = {"datasets": [], "training": [], "evaluations": [], "ablations": [], "fixes": [],
+               "compute": {"steps": [{"name": "train ours-4label", "state": "pending", "wall_s": None,
+                                      "estimate_s": 5000.0},
+                                     {"name": "train ours", "state": "pending", "wall_s": None, "estimate_s": 20.0}]}}
+        carried = cr.carry_over(doc, prev)
+        rows = {r["name"]: r for r in doc["compute"]["steps"]}
+        self.assertEqual(rows["train ours-4label"]["wall_s"], 5664.0)
+        self.assertEqual(rows["train ours-4label"]["carried"], "session 9")
+        # an unfinished step of the lost machine is no measurement of the whole step
+        self.assertIsNone(rows["train ours"]["wall_s"])
+        self.assertEqual(carried["compute"], ["train ours-4label"])
+        self.assertAlmostEqual(doc["compute"]["total_estimate_s"], 5684.0)
+
+    def test_restored_records_of_a_file_not_remade_yet_are_no_entry(self):
+        cr = load_script("collect-results")
+        with tempfile.TemporaryDirectory() as tmp:
+            d = os.path.join(tmp, "data")
+            os.makedirs(d)
+            for name in ("noisy", "true"):  # run-state restores meta and stats, not the files
+                with open(os.path.join(d, name + ".meta.json"), "w") as f:
+                    json.dump({"scenarios": ["a"], "command": "generate"}, f)
+                with open(os.path.join(d, name + ".stats.json"), "w") as f:
+                    json.dump({"windows": [7, 2, 1]}, f)
+            open(os.path.join(d, "noisy.h5"), "w").close()
+            self.assertEqual([(e["name"], e["state"]) for e in cr.datasets(tmp)], [("noisy", "done")])
+
+    def test_an_unreadable_or_missing_record_is_refused(self):
+        cr = load_script("collect-results")
+        with tempfile.TemporaryDirectory() as tmp:
+            run, figs = os.path.join(tmp, "run"), os.path.join(tmp, "docs-results")
+            os.makedirs(run)
+            os.makedirs(os.path.join(figs, "test"))
+            open(os.path.join(figs, "test", "mse.png"), "w").close()
+            record = os.path.join(tmp, "results", "metrics.json")
+            os.makedirs(os.path.dirname(record))
+            saved = cr.FIGURES, cr.RECORD, sys.argv
+            cr.FIGURES, cr.RECORD = figs, record
+            try:
+                for content in (None, "<<<<<<< HEAD\n{"):
+                    if content is not None:
+                        with open(record, "w") as f:
+                            f.write(content)
+                    sys.argv = ["collect-results", "--run", run, "--out", record, "--as-of", "now"]
+                    with self.assertRaises(SystemExit) as e:
+                        cr.main()
+                    self.assertEqual(e.exception.code, 2)
+                    self.assertTrue(os.path.exists(os.path.join(figs, "test", "mse.png")))
+                sys.argv = ["collect-results", "--run", run, "--out", os.path.join(tmp, "x.json"),
+                            "--carry", os.path.join(tmp, "nope.json")]
+                with self.assertRaises(SystemExit) as e:
+                    cr.main()
+                self.assertEqual(e.exception.code, 2)
+            finally:
+                cr.FIGURES, cr.RECORD, sys.argv = saved
+            with open(record) as f:
+                self.assertEqual(f.read(), content)  # the damaged record is left as it was
 
     def test_a_side_record_leaves_the_published_figures_alone(self):
         # `scripts/reproduce --estimate` writes a record into the run folder; with no
