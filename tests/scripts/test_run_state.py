@@ -86,6 +86,43 @@ class RunStateTest(unittest.TestCase):
         self.assertEqual(self.call("save", "--prune").returncode, 0)
         self.assertNotIn(os.path.join("models", "ours.last.h5"), tree(self.state))
 
+    def test_a_run_folder_behind_the_state_is_not_saved_without_force(self):
+        # a run restarted from nothing before a restore: the restore keeps its files, so a
+        # save would replace the state's longer training with the new, shorter one
+        write(os.path.join(self.run_dir, "models", "ours.log.json"), b'{"epochs": [{}, {}, {}]}')
+        write(os.path.join(self.run_dir, "steps.jsonl"), b'{"name": "data"}\n{"name": "train"}\n')
+        self.assertEqual(self.call("save").returncode, 0)
+        write(os.path.join(self.run_dir, "steps.jsonl"), b'{"name": "data"}\n{"name": "train"}\n{"name": "x"}\n')
+        write(os.path.join(self.run_dir, "models", "ours.log.json"), b'{"epochs": [{}, {}, {}, {}]}')
+        self.assertEqual(self.call("save").returncode, 0)  # ahead of the state: saved
+        write(os.path.join(self.run_dir, "models", "ours.log.json"), b'{"epochs": [{}]}')
+        r = self.call("save")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("models/ours.log.json has 1 epoch(s), the state's copy 4", r.stderr)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1)
+        write(os.path.join(self.run_dir, "models", "ours.log.json"), b'{"epochs": [{}, {}, {}, {}, {}]}')
+        write(os.path.join(self.run_dir, "steps.jsonl"), b'{"name": "train"}\n')
+        r = self.call("save")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("steps.jsonl does not continue the state's record", r.stderr)
+        self.assertEqual(tree(self.state)["steps.jsonl"], b'{"name": "data"}\n{"name": "train"}\n{"name": "x"}\n')
+        self.assertEqual(self.call("save", "--force").returncode, 0)
+        self.assertEqual(tree(self.state)["steps.jsonl"], b'{"name": "train"}\n')
+
+    def test_reproduce_restores_a_new_run_folder_before_any_step(self):
+        self.assertEqual(self.call("save").returncode, 0)
+        reproduce = os.path.join(os.path.dirname(SCRIPT), "reproduce")
+        fresh = os.path.join(self.tmp.name, "fresh")
+        env = dict(os.environ, OGMSIM="/bin/true", OGM_RUN=fresh, OGM_RUN_STATE=self.state)
+        r = subprocess.run(["bash", reproduce, "--list"], env=env, capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        got = tree(fresh)
+        self.assertEqual({k: got[k] for k in self.kept}, self.kept)
+        # a run folder with steps recorded is the run itself: nothing is restored into it
+        os.remove(os.path.join(fresh, "models", "ours.h5"))
+        subprocess.run(["bash", reproduce, "--list"], env=env, capture_output=True, text=True)
+        self.assertNotIn(os.path.join("models", "ours.h5"), tree(fresh))
+
     def test_the_manifest_hashes_what_was_copied(self):
         self.call("save")
         write(os.path.join(self.run_dir, "models", "ours.log.json"), b"{\"epochs\": [1]}")
