@@ -49,5 +49,38 @@ class ExportRestored(unittest.TestCase):
             self.assertFalse(os.listdir(os.path.join(tmp, "assets")))  # nothing re-exported
 
 
+    def test_a_finished_run_without_its_resume_state_is_refused_before_anything_is_written(self):
+        # `train --resume --export` with no CKPT.last.h5 would train the model from the start
+        with tempfile.TemporaryDirectory() as tmp:
+            models, assets = os.path.join(tmp, "run", "models"), os.path.join(tmp, "assets")
+            os.makedirs(models)
+            os.makedirs(assets)
+            for name in ("ours", "prednet"):
+                shutil.copyfile(os.path.join(ROOT, "assets", "models", "prednet.h5"), os.path.join(models, name + ".h5"))
+                open(os.path.join(models, name + ".done"), "w").close()
+                with open(os.path.join(models, name + ".meta.json"), "w") as f:
+                    json.dump({"model": "prednet", "data": "runs/lost/data.h5", "config": "predictor/configs/cpu.yaml"}, f)
+            open(os.path.join(models, "ours.last.h5"), "w").close()  # ours has it, prednet not
+            doc = os.path.join(tmp, "MODELS.md")
+            with open(doc, "w") as f:
+                f.write("# no export yet\n")
+            r = subprocess.run([sys.executable, SCRIPT, "--run", os.path.join(tmp, "run"), "--models", "ours,prednet",
+                                "--doc", doc, "--assets", assets], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("prednet.last.h5 is missing", r.stderr)
+            self.assertEqual(os.listdir(assets), [])
+            with open(doc) as f:
+                self.assertEqual(f.read(), "# no export yet\n")
+
+    def test_a_damaged_verify_block_is_an_error_not_an_empty_export(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            doc = os.path.join(tmp, "MODELS.md")
+            with open(doc, "w") as f:
+                f.write(BEGIN + " (scripts/verify-models reads this block) -->\n```json\n{\"models\": <<<<<<< HEAD\n```\n<!-- verify-models:end -->\n")
+            r = subprocess.run([sys.executable, SCRIPT, "--run", os.path.join(tmp, "run"), "--doc", doc,
+                                "--assets", os.path.join(tmp, "assets")], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("verify-models block is not readable", r.stderr)
+
 if __name__ == "__main__":
     unittest.main()
