@@ -72,6 +72,29 @@ class ExportRestored(unittest.TestCase):
             with open(doc) as f:
                 self.assertEqual(f.read(), "# no export yet\n")
 
+    def test_an_interim_export_lands_in_the_assets_folder_with_its_figures(self):
+        # the staged copy is evaluated, then moved into --assets (here outside the repository)
+        shipped = block(os.path.join(ROOT, "docs", "MODELS.md"))["models"]["prednet"]
+        with tempfile.TemporaryDirectory() as tmp:
+            models, assets = os.path.join(tmp, "run", "models"), os.path.join(tmp, "assets")
+            os.makedirs(models)
+            shutil.copyfile(os.path.join(ROOT, shipped["file"]), os.path.join(models, "prednet.h5"))
+            with open(os.path.join(models, "prednet.log.json"), "w") as f:
+                json.dump({"epochs": []}, f)
+            with open(os.path.join(models, "prednet.meta.json"), "w") as f:
+                json.dump({"model": "prednet", "data": "runs/lost/data.h5", "config": "predictor/configs/cpu.yaml"}, f)
+            doc = os.path.join(tmp, "MODELS.md")
+            r = subprocess.run([sys.executable, SCRIPT, "--run", os.path.join(tmp, "run"), "--models", "prednet",
+                                "--interim", "--doc", doc, "--assets", assets], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertEqual(sorted(os.listdir(assets)), ["prednet.h5", "prednet.log.json"])
+            got = block(doc)["models"]["prednet"]
+            self.assertEqual(got["sha256"], shipped["sha256"])
+            self.assertEqual(os.path.normpath(os.path.join(ROOT, got["file"])), os.path.join(assets, "prednet.h5"))
+            self.assertTrue(got["row"]["state"].startswith("INTERIM"))
+            for k in ("mse", "is", "dynamic_mse"):
+                self.assertAlmostEqual(got[k], shipped[k], delta=1e-4)
+
     def test_a_damaged_verify_block_is_an_error_not_an_empty_export(self):
         with tempfile.TemporaryDirectory() as tmp:
             doc = os.path.join(tmp, "MODELS.md")
