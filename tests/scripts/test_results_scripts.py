@@ -1,5 +1,6 @@
 """Unit tests of scripts/results-tables, scripts/collect-results and scripts/verify-models
 (run by CTest as `results_scripts_unit`, label unit)."""
+import contextlib
 import importlib.machinery
 import importlib.util
 import json
@@ -19,6 +20,28 @@ def load_script(name):
     mod = importlib.util.module_from_spec(spec)
     loader.exec_module(mod)
     return mod
+
+
+@contextlib.contextmanager
+def collect_env(cr, figures, record):
+    """collect-results with its figures folder and committed record moved into a test folder."""
+    saved = cr.FIGURES, cr.RECORD, sys.argv
+    cr.FIGURES, cr.RECORD = figures, record
+    try:
+        yield
+    finally:
+        cr.FIGURES, cr.RECORD, sys.argv = saved
+
+
+def scratch_figures(tmp, sub):
+    """An empty run folder tmp/run and one published figure tmp/docs-results/SUB/mse.png:
+    (run, figures folder, the figure)."""
+    run, figs = os.path.join(tmp, "run"), os.path.join(tmp, "docs-results")
+    os.makedirs(run)
+    os.makedirs(os.path.join(figs, sub))
+    png = os.path.join(figs, sub, "mse.png")
+    open(png, "w").close()
+    return run, figs, png
 
 
 def stat(mean, se, cw=None, steps=15):
@@ -448,15 +471,10 @@ class CollectResults(unittest.TestCase):
     def test_an_unreadable_or_missing_record_is_refused(self):
         cr = load_script("collect-results")
         with tempfile.TemporaryDirectory() as tmp:
-            run, figs = os.path.join(tmp, "run"), os.path.join(tmp, "docs-results")
-            os.makedirs(run)
-            os.makedirs(os.path.join(figs, "test"))
-            open(os.path.join(figs, "test", "mse.png"), "w").close()
+            run, figs, png = scratch_figures(tmp, "test")
             record = os.path.join(tmp, "results", "metrics.json")
             os.makedirs(os.path.dirname(record))
-            saved = cr.FIGURES, cr.RECORD, sys.argv
-            cr.FIGURES, cr.RECORD = figs, record
-            try:
+            with collect_env(cr, figs, record):
                 for content in (None, "<<<<<<< HEAD\n{"):
                     if content is not None:
                         with open(record, "w") as f:
@@ -465,14 +483,12 @@ class CollectResults(unittest.TestCase):
                     with self.assertRaises(SystemExit) as e:
                         cr.main()
                     self.assertEqual(e.exception.code, 2)
-                    self.assertTrue(os.path.exists(os.path.join(figs, "test", "mse.png")))
+                    self.assertTrue(os.path.exists(png))
                 sys.argv = ["collect-results", "--run", run, "--out", os.path.join(tmp, "x.json"),
                             "--carry", os.path.join(tmp, "nope.json")]
                 with self.assertRaises(SystemExit) as e:
                     cr.main()
                 self.assertEqual(e.exception.code, 2)
-            finally:
-                cr.FIGURES, cr.RECORD, sys.argv = saved
             with open(record) as f:
                 self.assertEqual(f.read(), content)  # the damaged record is left as it was
 
@@ -482,21 +498,13 @@ class CollectResults(unittest.TestCase):
         # deleted every carried evaluation's committed figures
         cr = load_script("collect-results")
         with tempfile.TemporaryDirectory() as tmp:
-            run, figs = os.path.join(tmp, "run"), os.path.join(tmp, "docs-results")
-            os.makedirs(run)
-            os.makedirs(os.path.join(figs, "baselines-test"))
-            kept = os.path.join(figs, "baselines-test", "mse.png")
-            open(kept, "w").close()
+            run, figs, kept = scratch_figures(tmp, "baselines-test")
             side = os.path.join(tmp, "side", "metrics.json")
-            saved = cr.FIGURES, cr.RECORD, sys.argv
-            cr.FIGURES, cr.RECORD = figs, os.path.join(tmp, "results", "metrics.json")
-            sys.argv = ["collect-results", "--run", run, "--out", side, "--as-of", "now"]
-            try:
+            with collect_env(cr, figs, os.path.join(tmp, "results", "metrics.json")):
+                sys.argv = ["collect-results", "--run", run, "--out", side, "--as-of", "now"]
                 self.assertEqual(cr.default_figures(cr.RECORD), figs)
                 self.assertEqual(cr.default_figures(side), os.path.join(tmp, "side", "figures"))
                 self.assertEqual(cr.main(), 0)
-            finally:
-                cr.FIGURES, cr.RECORD, sys.argv = saved
             self.assertTrue(os.path.exists(kept))
             self.assertTrue(os.path.exists(side))
 
