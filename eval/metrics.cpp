@@ -152,6 +152,36 @@ double Persistence::semRate() const {
   return std::sqrt(r * (1.0 - r) / static_cast<double>(seen));
 }
 
+double OccupiedCells::recall(int dynamic) const {
+  const auto d = static_cast<std::size_t>(dynamic != 0);
+  return gt[d] ? static_cast<double>(held[d]) / static_cast<double>(gt[d]) : -1.0;
+}
+
+double OccupiedCells::meanPredMo(int dynamic) const {
+  const auto d = static_cast<std::size_t>(dynamic != 0);
+  return gt[d] ? pred_mo[d] / static_cast<double>(gt[d]) : -1.0;
+}
+
+double OccupiedCells::precision() const {
+  return predicted ? static_cast<double>(correct) / static_cast<double>(predicted) : -1.0;
+}
+
+void OccupiedCells::add(const OccupiedCells& o) {
+  for (std::size_t d = 0; d < 2; ++d) {
+    gt[d] += o.gt[d];
+    held[d] += o.held[d];
+    pred_mo[d] += o.pred_mo[d];
+  }
+  predicted += o.predicted;
+  correct += o.correct;
+}
+
+OccupiedCells MetricsSummary::occupiedTotal() const {
+  OccupiedCells t;
+  for (const auto& o : occupied) t.add(o);
+  return t;
+}
+
 Persistence MetricsSummary::persistenceTotal(int cls) const {
   Persistence t;
   for (const auto& p : persistence.at(static_cast<std::size_t>(cls))) {
@@ -177,6 +207,7 @@ MetricsAccumulator::MetricsAccumulator(const core::GridSpec& spec, int steps, co
   dyn_step_.resize(n);
   mse_cell_.resize(n);
   dyn_cell_.resize(n);
+  occ_.resize(n);
   for (auto& v : pers_) v.resize(n);
   p_gt_.resize(spec_.cellCount());
   p_pred_.resize(spec_.cellCount());
@@ -195,9 +226,22 @@ SampleScores MetricsAccumulator::add(const SampleView& s) {
     pignistic(s.gt_eogm + ks * 2 * cells, cells, p_gt_.data());
     pignistic(s.pred_eogm + ks * 2 * cells, cells, p_pred_.data());
     const std::uint8_t* mask = s.dynamic_mask + ks * cells;
+    const float* pred_mo = s.pred_eogm + ks * 2 * cells;  // the m(O) plane
+    OccupiedCells& oc = occ_[ks];
     // MSE of p(O) and dynamic MSE (both p(O) times the ground-truth dynamic mask).
     double se = 0, se2 = 0, de = 0, de2 = 0;
     for (std::size_t i = 0; i < cells; ++i) {
+      const bool gt_occ = p_gt_[i] >= cfg_.is_occupied, pred_occ = p_pred_[i] >= cfg_.is_occupied;
+      if (gt_occ) {
+        const std::size_t d = mask[i] ? 1 : 0;
+        ++oc.gt[d];
+        oc.held[d] += pred_occ;
+        oc.pred_mo[d] += static_cast<double>(pred_mo[i]);
+      }
+      if (pred_occ) {
+        ++oc.predicted;
+        oc.correct += gt_occ;
+      }
       const double d = static_cast<double>(p_gt_[i]) - static_cast<double>(p_pred_[i]);
       const double e = d * d;
       se += e;
@@ -286,6 +330,7 @@ void MetricsAccumulator::merge(const MetricsAccumulator& o) {
     dyn_step_[k].add(o.dyn_step_[k]);
     mse_cell_[k].add(o.mse_cell_[k]);
     dyn_cell_[k].add(o.dyn_cell_[k]);
+    occ_[k].add(o.occ_[k]);
     for (std::size_t c = 0; c < pers_.size(); ++c) {
       pers_[c][k].seen += o.pers_[c][k].seen;
       pers_[c][k].held += o.pers_[c][k].held;
@@ -318,6 +363,7 @@ MetricsSummary MetricsAccumulator::summary() const {
   s.mse.cellwise = mse_cells.stat();
   s.dynamic_mse.cellwise = dyn_cells.stat();
   s.persistence = pers_;
+  s.occupied = occ_;
   const double frames = static_cast<double>(samples_) * static_cast<double>(steps_);
   for (std::size_t c = 0; c < 3; ++c)
     s.is_missing_in_pred[c] = samples_ ? static_cast<double>(is_missing_[c]) / frames : 0.0;

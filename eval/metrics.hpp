@@ -88,6 +88,26 @@ struct Persistence {
   double semRate() const;
 };
 
+/// Occupied cells of one predicted step (beyond the paper): the ground truth's occupied
+/// cells (p(O) >= the IS occupied threshold), split by its dynamic mask, how many of them
+/// the prediction calls occupied too, and the prediction's m(O) there. A model that keeps
+/// m(E) but lets m(O) fade shows a low recall and mean m(O) where its MSE stays close to
+/// the others' (occupied cells are a few percent of a grid).
+struct OccupiedCells {
+  std::array<std::size_t, 2> gt{};    ///< [static, dynamic] ground-truth occupied cells
+  std::array<std::size_t, 2> held{};  ///< [static, dynamic] of those, predicted occupied
+  std::array<double, 2> pred_mo{};    ///< [static, dynamic] sum of the predicted m(O) there
+  std::size_t predicted = 0;          ///< cells the prediction calls occupied
+  std::size_t correct = 0;            ///< of those, occupied in the ground truth
+  /// held / gt of the static (0) or dynamic (1) cells, or -1 when the ground truth has none.
+  double recall(int dynamic) const;
+  /// Mean predicted m(O) over the static (0) or dynamic (1) cells, or -1 when none.
+  double meanPredMo(int dynamic) const;
+  /// correct / predicted, or -1 when the prediction calls no cell occupied.
+  double precision() const;
+  void add(const OccupiedCells& o);
+};
+
 struct MetricsSummary {
   std::size_t samples = 0;
   int steps = 0;
@@ -97,7 +117,10 @@ struct MetricsSummary {
   /// where the ground truth has the class and the prediction has none. It tells a
   /// prediction that never reaches p(O) >= 0.85 (a hedged one) from a misplaced one.
   std::array<double, 3> is_missing_in_pred{};
-  CellMetric dynamic_mse;  ///< MSE of p(O) x ground-truth dynamic mask
+  CellMetric dynamic_mse;               ///< MSE of p(O) x ground-truth dynamic mask
+  std::vector<OccupiedCells> occupied;  ///< [step], summed over samples
+  /// All steps summed.
+  OccupiedCells occupiedTotal() const;
   /// [agent class][step]
   std::array<std::vector<Persistence>, core::kNumAgentClasses> persistence;
   /// All steps of one class summed.
@@ -152,6 +175,7 @@ class MetricsAccumulator {
   std::array<std::size_t, 3> is_missing_{};  // frames where the prediction lacks a gt class
   // over cells (squared errors): per step
   std::vector<Moments> mse_cell_, dyn_cell_;
+  std::vector<OccupiedCells> occ_;  // per step
   std::array<std::vector<Persistence>, core::kNumAgentClasses> pers_;
   std::vector<float> p_gt_, p_pred_;  // scratch
 };

@@ -31,6 +31,31 @@ std::string isMissingCell(const MetricsSummary& s) {
   return f("%.1f", 100 * v[0]) + " / " + f("%.1f", 100 * v[1]) + " / " + f("%.1f", 100 * v[2]);
 }
 
+// A share, or null where it is undefined (recall(), meanPredMo(), precision() give -1).
+json share(double v) { return v < 0 ? json(nullptr) : json(v); }
+
+// Occupied-cell recall, precision and predicted m(O), over all steps and per step.
+json occupiedJson(const MetricsSummary& s) {
+  auto one = [](const OccupiedCells& o) {
+    json j;
+    for (int d = 0; d < 2; ++d) {
+      const auto ud = static_cast<std::size_t>(d);
+      j[d ? "dynamic" : "static"] = {{"gt_cells", o.gt[ud]},
+                                     {"held", o.held[ud]},
+                                     {"recall", share(o.recall(d))},
+                                     {"mean_pred_mo", share(o.meanPredMo(d))}};
+    }
+    j["predicted_cells"] = o.predicted;
+    j["precision"] = share(o.precision());
+    return j;
+  };
+  json j = one(s.occupiedTotal());
+  json steps = json::array();
+  for (const auto& o : s.occupied) steps.push_back(one(o));
+  j["per_step"] = steps;
+  return j;
+}
+
 json statJson(const Metric& m) {
   json j;
   j["mean"] = m.overall.mean;
@@ -228,6 +253,7 @@ json metricsJson(const ReportInput& in) {
     json miss = json::object();
     for (std::size_t c = 0; c < 3; ++c) miss[kIsClassNames[c]] = m.metrics.is_missing_in_pred[c];
     e["is_missing_in_pred"] = miss;
+    e["occupied_cells"] = occupiedJson(m.metrics);
     json op = json::object();
     for (int c = 0; c < core::kNumAgentClasses; ++c) {
       json cj, seen = json::array(), held = json::array(), rate = json::array(), se = json::array();
@@ -275,6 +301,16 @@ std::string markdownTable(const ReportInput& in) {
        "threshold) scores a high IS even where its MSE is low.\n\n"
     << "| model | occupied / unknown / free |\n| --- | --- |\n";
   for (const auto& m : in.models) o << "| " << m.name << " | " << isMissingCell(m.metrics) << " |\n";
+  o << "\n## Occupied cells (ground-truth p(O) >= the IS occupied threshold, all steps)\n\n"
+    << "Recall: the share the prediction calls occupied too; mean m(O): the prediction's there.\n\n"
+    << "| model | static recall | static mean m(O) | dynamic recall | dynamic mean m(O) | precision |\n"
+    << "| --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& m : in.models) {
+    const OccupiedCells t = m.metrics.occupiedTotal();
+    auto cell = [](double v) { return v < 0 ? std::string("–") : f("%.3f", v); };
+    o << "| " << m.name << " | " << cell(t.recall(0)) << " | " << cell(t.meanPredMo(0)) << " | " << cell(t.recall(1))
+      << " | " << cell(t.meanPredMo(1)) << " | " << cell(t.precision()) << " |\n";
+  }
   o << "\n## Object persistence (share of moving objects the ground truth sees that the prediction keeps)\n\n";
   o << "| model | class | 0.5 s | 1.0 s | 1.5 s | all steps (seen) |\n| --- | --- | --- | --- | --- | --- |\n";
   for (const auto& m : in.models)

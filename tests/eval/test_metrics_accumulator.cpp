@@ -74,6 +74,56 @@ TEST(MetricsAccumulator, MseDynamicMseAndCellwiseStderr) {
   EXPECT_DOUBLE_EQ(m.is_missing_in_pred[0], 1.0);  // the one frame lacks occupied and free
   EXPECT_DOUBLE_EQ(m.is_missing_in_pred[1], 0.0);
   EXPECT_DOUBLE_EQ(m.is_missing_in_pred[2], 1.0);
+  // occupied cells: only the dynamic cell 0, which the all-unknown prediction does not hold
+  const auto oc = m.occupiedTotal();
+  EXPECT_EQ(oc.gt[0], 0u);
+  EXPECT_EQ(oc.gt[1], 1u);
+  EXPECT_EQ(oc.recall(0), -1.0);
+  EXPECT_DOUBLE_EQ(oc.recall(1), 0.0);
+  EXPECT_DOUBLE_EQ(oc.meanPredMo(1), 0.0);
+  EXPECT_EQ(oc.precision(), -1.0);  // the prediction calls nothing occupied
+}
+
+TEST(MetricsAccumulator, OccupiedCellRecallPrecisionAndPredictedMo) {
+  // 2 x 2, two steps; ground truth at both: cells 0 (dynamic) and 1 (static) occupied,
+  // 2 free, 3 unknown. Step 1 predicts m(O) .4 / 1 / 1 / 0 (p(O) .7 / 1 / 1 / .5: cell 1
+  // held, cell 0 below 0.85, cell 2 a false occupied); step 2 all unknown.
+  MetricsAccumulator a(spec(2, 1.0), 2), b(spec(2, 1.0), 2);
+  const std::vector<float> step = {1, 1, 0, 0, /* m(E) */ 0, 0, 1, 0};
+  std::vector<float> gt = step;
+  gt.insert(gt.end(), step.begin(), step.end());
+  std::vector<float> pred = {0.4f, 1, 1, 0, 0, 0, 0, 0};
+  pred.resize(16, 0.f);
+  const std::vector<std::uint8_t> mask = {1, 0, 0, 0, 1, 0, 0, 0};
+  SampleView s;
+  s.gt_eogm = gt.data();
+  s.pred_eogm = pred.data();
+  s.dynamic_mask = mask.data();
+  a.add(s);
+  const auto m = a.summary();
+  ASSERT_EQ(m.occupied.size(), 2u);
+  const auto& s1 = m.occupied[0];
+  EXPECT_EQ(s1.gt[0], 1u);
+  EXPECT_EQ(s1.held[0], 1u);
+  EXPECT_EQ(s1.gt[1], 1u);
+  EXPECT_EQ(s1.held[1], 0u);
+  EXPECT_NEAR(s1.meanPredMo(1), 0.4, 1e-7);
+  EXPECT_EQ(s1.predicted, 2u);
+  EXPECT_DOUBLE_EQ(s1.precision(), 0.5);
+  EXPECT_EQ(m.occupied[1].predicted, 0u);
+  EXPECT_EQ(m.occupied[1].precision(), -1.0);
+  const auto t = m.occupiedTotal();
+  EXPECT_DOUBLE_EQ(t.recall(0), 0.5);
+  EXPECT_DOUBLE_EQ(t.meanPredMo(0), 0.5);
+  EXPECT_DOUBLE_EQ(t.recall(1), 0.0);
+  EXPECT_NEAR(t.meanPredMo(1), 0.2, 1e-7);
+  EXPECT_DOUBLE_EQ(t.precision(), 0.5);
+  b.add(s);
+  a.merge(b);  // counts add up; the shares stay
+  const auto t2 = a.summary().occupiedTotal();
+  EXPECT_EQ(t2.gt[0], 4u);
+  EXPECT_EQ(t2.predicted, 4u);
+  EXPECT_DOUBLE_EQ(t2.recall(0), 0.5);
 }
 
 TEST(MetricsAccumulator, StderrOverSamplesAndMerge) {

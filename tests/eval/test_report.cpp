@@ -89,11 +89,22 @@ TEST(Report, WritesEveryFile) {
   for (std::size_t c = 0; c < 3; ++c)
     EXPECT_DOUBLE_EQ(p["is_missing_in_pred"][ogm::eval::kIsClassNames[c]].get<double>(),
                      in.models[0].metrics.is_missing_in_pred[c]);
+  const auto& oc = p["occupied_cells"];
+  const auto ot = in.models[0].metrics.occupiedTotal();
+  EXPECT_EQ(oc["static"]["gt_cells"].get<std::size_t>(), ot.gt[0]);
+  EXPECT_EQ(oc["dynamic"]["held"].get<std::size_t>(), ot.held[1]);
+  EXPECT_EQ(oc["per_step"].size(), 15u);
+  if (ot.gt[0]) {
+    EXPECT_DOUBLE_EQ(oc["static"]["recall"].get<double>(), ot.recall(0));
+  } else {
+    EXPECT_TRUE(oc["static"]["recall"].is_null());
+  }
   const std::string table = slurp(dir / "table.md");
   EXPECT_NE(table.find("| model | MSE ×10⁻² | IS | dynamic MSE ×10⁻³ |"), std::string::npos) << table;
   EXPECT_NE(table.find("| constant_velocity |"), std::string::npos);
   EXPECT_NE(table.find("## IS: predicted frames lacking a class the ground truth has"), std::string::npos);
   EXPECT_NE(table.find("| persistence | 0.0 / 0.0 / 0.0 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| model | static recall | static mean m(O) | dynamic recall |"), std::string::npos);
   const std::string csv = slurp(dir / "per_step.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 15);
   EXPECT_NE(csv.find("persistence,15,1.50,"), std::string::npos);

@@ -159,6 +159,26 @@ class ResultsTables(unittest.TestCase):
         kept = load_script("collect-results").trim_model(doc["evaluations"][0]["models"]["prednet"])
         self.assertEqual(kept["is_missing_in_pred"]["occupied"], 0.31)
 
+
+    def test_occupied_cells_rows_and_builds_without_them(self):
+        doc = fixture()
+        self.assertIn("has no occupied-cell counts", self.rt.block_occupied(doc, "test"))
+        self.assertIn("not run yet", self.rt.block_occupied(doc, "nope"))
+
+        def part(recall, mo):
+            return {"gt_cells": 100, "held": int(100 * recall), "recall": recall, "mean_pred_mo": mo}
+        # dynamic recall (step + 1) / 15: the 0.1 s and 1.5 s columns read steps 0 and 14
+        steps = [{"static": part(0.9, 0.8), "dynamic": part((i + 1) / 15, 0.5), "predicted_cells": 90,
+                  "precision": 0.95} for i in range(15)]
+        doc["evaluations"][0]["models"]["ours"]["occupied_cells"] = {
+            "static": part(0.05, 0.012), "dynamic": {"gt_cells": 0, "held": 0, "recall": None, "mean_pred_mo": None},
+            "predicted_cells": 7, "precision": 0.5, "per_step": steps}
+        t = self.rt.block_occupied(doc, "test")
+        self.assertIn("| " + self.rt.name("ours") + " | 5.0 | 0.012 | – | – | 50.0 | 90.0 | 6.7 | 90.0 | 100.0 |", t)
+        self.assertNotIn(self.rt.name("prednet"), t)  # evaluated without the counts: no row
+        kept = load_script("collect-results").trim_model(doc["evaluations"][0]["models"]["ours"])
+        self.assertEqual(kept["occupied_cells"]["static"]["mean_pred_mo"], 0.012)
+        self.assertEqual(len(kept["occupied_cells"]["per_step"]), 15)
     def test_smgm_quality_rows_per_noise_model(self):
         doc = fixture()
         self.assertIn("not run yet", self.rt.block_smgm_quality(doc, ""))
