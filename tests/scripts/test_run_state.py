@@ -37,8 +37,11 @@ class RunStateTest(unittest.TestCase):
             "models/ours.log.json": b"{}", "models/prednet.done": b"",
             "eval/test.meta.json": b"{}", "eval/test/metrics.json": b"{\"models\": {}}",
             "calib/pair/noisy.quality.json": b"{}",
+            # the seed study: its records are kept, its checkpoints are not
+            "models/seed-ours-s2.log.json": b"{}", "models/seed-ours-s2.done": b"",
         }
         dropped = {
+            "models/seed-ours-s2.h5": b"\x89HDF best", "models/seed-ours-s2.last.h5": b"\x89HDF resume",
             "data/noisy.h5": b"dataset", "eval/test/curve_mse.png": b"png", "logs/train-ours.log": b"log",
             "models/.ours.last.h5.tmp-12-3": b"half", "eval/test/sub/metrics.json": b"{}", "hash/noisy.h5": b"x",
             # measurements of the dataset file: remade with it, never restored
