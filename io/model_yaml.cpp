@@ -12,7 +12,7 @@ void readPredNet(const std::filesystem::path& file, const YAML::Node& n, const s
   if (!n.IsDefined() || n.IsNull()) return;
   checkKeys(file, n, ctx,
             {"stack_sizes", "r_stack_sizes", "a_filt_sizes", "ahat_filt_sizes", "r_filt_sizes", "layer_loss_weights",
-             "pixel_max", "gate_activation"});
+             "pixel_max", "gate_activation", "semantic_input_init"});
   const bool had_r = n["r_stack_sizes"].IsDefined();
   read(file, n, "stack_sizes", p.stack_sizes);
   if (!had_r) p.r_stack_sizes = p.stack_sizes;  // ref code: R stack sizes equal the stack sizes
@@ -32,6 +32,7 @@ void readPredNet(const std::filesystem::path& file, const YAML::Node& n, const s
   read(file, n, "layer_loss_weights", p.layer_loss_weights);
   read(file, n, "pixel_max", p.pixel_max);
   read(file, n, "gate_activation", p.gate_activation);
+  read(file, n, "semantic_input_init", p.semantic_input_init);
 }
 
 void readStage(const std::filesystem::path& file, const YAML::Node& n, const std::string& ctx,
@@ -69,6 +70,8 @@ void checkPredNet(const core::PredNetConfig& p, const std::string& w) {
   if (!(p.pixel_max > 0)) fail("pixel_max must be positive");
   if (p.gate_activation != "hard_sigmoid" && p.gate_activation != "sigmoid")
     fail("gate_activation must be 'hard_sigmoid' or 'sigmoid', got '" + p.gate_activation + "'");
+  if (p.semantic_input_init != "glorot" && p.semantic_input_init != "zero")
+    fail("semantic_input_init must be 'glorot' or 'zero', got '" + p.semantic_input_init + "'");
 }
 
 void checkStage(const core::TrainStageConfig& s, const std::string& w) {
@@ -78,10 +81,14 @@ void checkStage(const core::TrainStageConfig& s, const std::string& w) {
 }
 
 nlohmann::json toJson(const core::PredNetConfig& p) {
-  return {{"stack_sizes", p.stack_sizes},   {"r_stack_sizes", p.r_stack_sizes},
-          {"a_filt_sizes", p.a_filt_sizes}, {"ahat_filt_sizes", p.ahat_filt_sizes},
-          {"r_filt_sizes", p.r_filt_sizes}, {"layer_loss_weights", p.layer_loss_weights},
-          {"pixel_max", p.pixel_max},       {"gate_activation", p.gate_activation}};
+  nlohmann::json j = {{"stack_sizes", p.stack_sizes},   {"r_stack_sizes", p.r_stack_sizes},
+                      {"a_filt_sizes", p.a_filt_sizes}, {"ahat_filt_sizes", p.ahat_filt_sizes},
+                      {"r_filt_sizes", p.r_filt_sizes}, {"layer_loss_weights", p.layer_loss_weights},
+                      {"pixel_max", p.pixel_max},       {"gate_activation", p.gate_activation}};
+  // written only when not the default, so the configuration of a checkpoint made before the
+  // key existed still equals today's (train --resume compares them)
+  if (p.semantic_input_init != "glorot") j["semantic_input_init"] = p.semantic_input_init;
+  return j;
 }
 nlohmann::json toJson(const core::TrainStageConfig& s) {
   return {{"epochs", s.epochs},
@@ -110,6 +117,7 @@ core::PredNetConfig prednetFromJson(const nlohmann::json& j) {
   get(j, "layer_loss_weights", p.layer_loss_weights);
   get(j, "pixel_max", p.pixel_max);
   get(j, "gate_activation", p.gate_activation);
+  if (j.contains("semantic_input_init")) get(j, "semantic_input_init", p.semantic_input_init);
   return p;
 }
 core::TrainStageConfig stageFromJson(const nlohmann::json& j) {

@@ -22,6 +22,11 @@ struct PredNetConfig {
   std::vector<float> layer_loss_weights = {1, 0, 0, 0};  ///< weight of mean(E_l) in the stage-1 loss [-]
   float pixel_max = 1.0f;                                ///< Â_0 clipped to this (occupancy masses) [-]
   std::string gate_activation = "hard_sigmoid";          ///< "hard_sigmoid" (Keras, ref code) or "sigmoid"
+  /// Initial weights of R_0's gates on the semantic input (the occupancy module of ours
+  /// only): "glorot" (Keras' default, as every other weight) or "zero" (the semantic
+  /// pathway starts silent, so the module starts as a PredNet and learns to use the
+  /// input; docs/RESULTS.md, "Where ours loses its occupied cells").
+  std::string semantic_input_init = "glorot";
 
   int layers() const { return static_cast<int>(stack_sizes.size()); }
 };

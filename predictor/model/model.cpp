@@ -115,6 +115,13 @@ struct PredNetImpl : torch::nn::Module {
       else
         torch::nn::init::xavier_uniform_(p.value());
     }
+    // R_0's input is [R_0, E_0, up(R_1), extra]: zeroing the extra columns' weights makes
+    // the semantic pathway start silent (the module starts as a PredNet); their gradients
+    // are not zero, so it learns to use the input.
+    if (spec.extra_r0 > 0 && c.semantic_input_init == "zero") {
+      Tensor& w = lstm[0]->weight;
+      w.narrow(1, w.size(1) - spec.extra_r0, spec.extra_r0).zero_();
+    }
   }
 
   Tensor gate(const Tensor& x) const {

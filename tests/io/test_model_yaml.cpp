@@ -58,6 +58,8 @@ TEST(ModelYaml, ErrorsNameFileLineAndKey) {
   EXPECT_NE(errorOf(f).find("batch_size"), std::string::npos);
   f = writeTmp("ogm_model_yaml_bad6.yaml", "train:\n  min_dynamic_cells: -3\n");
   EXPECT_NE(errorOf(f).find("train.min_dynamic_cells must be >= 0, got -3"), std::string::npos);
+  f = writeTmp("ogm_model_yaml_bad7.yaml", "occupancy:\n  semantic_input_init: ones\n");
+  EXPECT_NE(errorOf(f).find("semantic_input_init must be 'glorot' or 'zero', got 'ones'"), std::string::npos);
 }
 
 TEST(ModelYaml, JsonRoundTrip) {
@@ -73,4 +75,13 @@ TEST(ModelYaml, JsonRoundTrip) {
   EXPECT_EQ(io::modelConfigFromJson(jd).train.min_dynamic_cells, 40);
   const auto f = writeTmp("ogm_model_yaml_dyn.yaml", "train:\n  min_dynamic_cells: 25\n");
   EXPECT_EQ(io::loadModelConfig(f).train.min_dynamic_cells, 25);
+  // occupancy.semantic_input_init: likewise written only when not the default
+  EXPECT_FALSE(j.at("occupancy").contains("semantic_input_init"));
+  auto z = c;
+  z.occupancy.semantic_input_init = "zero";
+  const auto jz = io::toJson(z);
+  EXPECT_EQ(jz.at("occupancy").at("semantic_input_init"), "zero");
+  EXPECT_EQ(io::modelConfigFromJson(jz).occupancy.semantic_input_init, "zero");
+  const auto fz = writeTmp("ogm_model_yaml_zero.yaml", "occupancy:\n  semantic_input_init: zero\n");
+  EXPECT_EQ(io::loadModelConfig(fz).occupancy.semantic_input_init, "zero");
 }

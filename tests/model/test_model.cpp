@@ -233,6 +233,25 @@ TEST(Model, SemanticInputReplacesTheSemanticForecastOfOursOnly) {
   EXPECT_THROW(model::semanticInputFromName("truth"), core::Error);
 }
 
+TEST(Model, ZeroSemanticInputInitStartsSilentAndStillLearnsToUseIt) {
+  model::setThreads(1);
+  auto cfg = tinyConfig();
+  cfg.occupancy.semantic_input_init = "zero";
+  const int K = 12;
+  const auto b = test::syntheticModelBatch(1, 16, 11);
+  Model m(ModelType::kOurs, cfg, K);
+  // untrained: the eOGM forecast does not depend on what enters R_0
+  const auto fm = m.predict(b, model::SemanticInput::kModel);
+  EXPECT_EQ(m.predict(b, model::SemanticInput::kOracle).eogm, fm.eogm);
+  EXPECT_EQ(m.predict(b, model::SemanticInput::kPersistence).eogm, fm.eogm);
+  // the glorot default reads it from the start (SemanticInputReplacesTheSemanticForecastOfOursOnly)
+  Model g(ModelType::kOurs, tinyConfig(), K);
+  EXPECT_NE(g.predict(b, model::SemanticInput::kOracle).eogm, g.predict(b).eogm);
+  // the zeroed weights get a gradient: after a few steps the input matters
+  for (int i = 0; i < 3; ++i) m.trainStep(b, Stage::kNextFrame);
+  EXPECT_NE(m.predict(b, model::SemanticInput::kOracle).eogm, m.predict(b).eogm);
+}
+
 TEST(Model, SemanticOutputSumsToOnePerCell) {
   auto cfg = tinyConfig();
   Model m(ModelType::kSemantic, cfg, 12);
