@@ -160,6 +160,23 @@ class ResultsTables(unittest.TestCase):
         self.assertEqual(kept["is_missing_in_pred"]["occupied"], 0.31)
 
 
+    def test_seed_study_rows_and_the_seed_1_references(self):
+        doc = fixture()
+        self.assertIn("has not run yet", self.rt.block_seeds(doc, ""))
+
+        def run(name, losses):
+            return {"name": name, "state": "finished",
+                    "val_curve": [{"passes": 125 * (i + 1), "stage": 1, "val_loss": v} for i, v in enumerate(losses)]}
+        doc["training"] = [run("seed-ours-s2", [0.146, 0.1457]), run("seed-prednet-s2", [0.108, 0.064]),
+                           run("ours-quarter", [0.137, 0.091, 0.060])]
+        t = self.rt.block_seeds(doc, "")
+        # columns: the seed runs' epochs; the references are read at the same passes
+        self.assertIn("| run | val loss, 125 passes | val loss, 250 passes | state |", t)
+        self.assertIn("| `seed-ours-s2` | 0.14600 | 0.14570 | finished |", t)
+        self.assertLess(t.index("seed-ours-s2"), t.index("seed-prednet-s2"))
+        self.assertIn("| `ours-quarter` | 0.13700 | 0.09100 | reference", t)
+        self.assertNotIn("seed-", self.rt.block_curves(doc, ""))  # the curves table leaves them out
+
     def test_occupied_cells_rows_and_builds_without_them(self):
         doc = fixture()
         self.assertIn("has no occupied-cell counts", self.rt.block_occupied(doc, "test"))
