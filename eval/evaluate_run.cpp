@@ -45,23 +45,31 @@ std::vector<float> runBaseline(int which, const float* observed, int obs, const 
 
 }  // namespace
 
-EvaluateResult evaluateRun(const EvaluateOptions& o) {
+std::size_t checkEvaluateInput(const EvaluateOptions& o) {
   const io::Split split = io::splitFromName(o.split);
   io::DatasetReader data(o.data);
-  const auto& attrs = data.attributes();
-  const core::GridSpec spec = attrs.grid;
-  const int frames = attrs.sequence_length, obs = core::kObservedFrames, steps = frames - obs;
-  if (steps < 1)
+  const int frames = data.attributes().sequence_length;
+  if (frames - core::kObservedFrames < 1)
     throw core::Error(o.data.string() + ": sequences of " + std::to_string(frames) +
                       " frames leave nothing to predict");
   std::size_t n = data.size(split);
   if (n == 0) throw core::Error(o.data.string() + ": split '" + o.split + "' is empty");
   if (o.max_samples > 0) n = std::min(n, o.max_samples);
-  const int threads = std::max(1, o.threads);
   for (const std::size_t idx : o.config.report.qualitative_samples)
     if (idx >= n)
       throw core::Error("evaluate: qualitative sample " + std::to_string(idx) + " is out of range (split '" + o.split +
                         "' of " + o.data.string() + ": " + std::to_string(n) + " samples scored)");
+  return n;
+}
+
+EvaluateResult evaluateRun(const EvaluateOptions& o) {
+  const std::size_t n = checkEvaluateInput(o);
+  const io::Split split = io::splitFromName(o.split);
+  io::DatasetReader data(o.data);
+  const auto& attrs = data.attributes();
+  const core::GridSpec spec = attrs.grid;
+  const int frames = attrs.sequence_length, obs = core::kObservedFrames, steps = frames - obs;
+  const int threads = std::max(1, o.threads);
 
   // What to score: prediction files first (their order), then the baselines.
   std::vector<Scored> scored;

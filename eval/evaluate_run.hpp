@@ -47,6 +47,12 @@ struct EvaluateResult {
 /// Names accepted by --baselines.
 const std::vector<std::string>& baselineNames();
 
+/// The checks of the input that need no scoring: the split exists and is not empty, the
+/// sequences leave frames to predict, every named qualitative sample is among the samples
+/// scored. Returns the number of samples scored. Throws core::Error. Callers that predict
+/// before scoring (pipeline::evaluateModels) call it first, so bad input fails at once.
+std::size_t checkEvaluateInput(const EvaluateOptions& o);
+
 /// Throws core::Error before writing anything for: a missing or empty split, a
 /// prediction file whose grid, frame counts, split or sample count do not match the
 /// data, an unknown baseline, nothing to score, an unwritable output folder.

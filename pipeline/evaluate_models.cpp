@@ -36,7 +36,8 @@ std::vector<ModelRun> planModelRuns(const std::vector<std::pair<fs::path, std::s
 eval::EvaluateResult evaluateModels(EvaluateModelsOptions o) {
   const fs::path out(o.eval.out);
   const fs::path parent = out.parent_path().empty() ? fs::path(".") : out.parent_path();
-  io::ensureWritableDir(parent);  // fail on the output folder before any inference
+  io::ensureWritableDir(parent);     // fail on the output folder before any inference
+  eval::checkEvaluateInput(o.eval);  // and on the split and the qualitative samples
   std::vector<std::pair<fs::path, std::string>> typed;
   for (const auto& m : o.models) typed.emplace_back(m, io::readCheckpointHeader(m).value("model_type", ""));
   const std::vector<ModelRun> runs = planModelRuns(typed, o.semantic_inputs);

@@ -65,6 +65,17 @@ TEST(EvaluateCli, TinyModelsEndToEnd) {
   std::ifstream f1(one / "metrics.json");
   EXPECT_EQ(nlohmann::json::parse(f1)["models"]["prednet"]["samples"], 1);
   fs::remove_all(one);
+  // a qualitative sample outside the scored ones: refused before any inference (no
+  // prediction folder made), one line, exit 2
+  r = run("evaluate --data " + (dir / "data.h5").string() + " --model " + (dir / "prednet.h5").string() +
+          " --max-samples 1 --qualitative-samples 5 --threads 1 --out " + one.string());
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_EQ(lines(r.out), 1) << r.out;
+  EXPECT_NE(r.out.find("qualitative sample 5 is out of range"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 samples scored"), std::string::npos) << r.out;
+  for (const auto& e : fs::directory_iterator(one.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find("test-evaluate-tiny-one.predictions"), std::string::npos) << e.path();
+  EXPECT_FALSE(fs::exists(one));
   // a checkpoint that does not match the data (0.33 m grid vs 0.5 m): one line, exit 2
   Fixture fx("test-evaluate-tiny-mismatch");
   r = run("evaluate --data " + fx.data.string() + " --model " + (dir / "prednet.h5").string() + " --out " +
