@@ -293,8 +293,8 @@ std::string markdownTable(const ReportInput& in) {
       << f("%.3f", 1000 * s.dynamic_mse.overall.sem) << " (cell ± " << f("%.4f", 1000 * s.dynamic_mse.cellwise.sem)
       << ") | " << (m.latency_ms >= 0 ? f("%.1f", m.latency_ms) : std::string("—")) << " |\n";
   }
-  o << "\nMean over " << n
-    << " test samples × predicted frames. ± is the standard error over samples; \"cell ±\" is the cell-wise "
+  o << "\nMean over " << n << " " << (in.split.empty() ? std::string("test") : in.split)
+    << " samples × predicted frames. ± is the standard error over samples; \"cell ±\" is the cell-wise "
        "standard error the paper reports (over samples × frames × cells). Lower is better for all three.\n\n";
   o << "## IS: predicted frames lacking a class the ground truth has (%)\n\n"
     << "Each such frame adds 2 (H + W) to its IS: a prediction that hedges (never reaches the occupied "
@@ -507,7 +507,8 @@ ReportOutput writeReport(const ReportInput& in, const fs::path& dir) {
          "img,video{max-width:100%}</style></head><body>\n";
     h << "<h1>Evaluation of " << htmlEscape(in.data_file) << (in.split.empty() ? "" : " (" + htmlEscape(in.split) + ")")
       << "</h1>\n";
-    h << "<p>" << (in.models.empty() ? 0 : in.models.front().metrics.samples) << " test samples, " << steps
+    h << "<p>" << (in.models.empty() ? 0 : in.models.front().metrics.samples) << " "
+      << htmlEscape(in.split.empty() ? std::string("test") : in.split) << " samples, " << steps
       << " predicted frames at " << f("%.2f", in.frame_dt) << " s, grid " << htmlEscape(in.spec.str())
       << ". Files: <a href=\"metrics.json\">metrics.json</a>, <a href=\"table.md\">table.md</a>, "
          "<a href=\"per_step.csv\">per_step.csv</a>.</p>\n";
