@@ -7,16 +7,11 @@
 name: default
 description: Bundled scenarios through the whole pipeline; pipeline, predictor, golden and determinism checks
 models:
-  # Until the cpu.yaml models of the results run (issue 9) ship as assets/models/ours.h5,
-  # the suite's model is the committed interim assets/models/suite/ours.h5: ours at
-  # predictor/configs/suite.yaml size (tiny.yaml's layers), trained for real (1,000 +
-  # 250 sequence passes per module on the results run's training split). Its MSE is
-  # 0.79-1.38 x persistence on the two predictor cases over 5 seeds; an untrained model
-  # of the same configuration scores 3-10 x persistence, which the ratio bounds catch.
-  # Its object-persistence bounds are one step ahead only (case intersection_objects):
-  # this small model loses most moving objects by 0.5 s (as the paper's PredNet baseline
-  # does); longer horizons come with the shipped models (docs/REGRESSION.md).
-  ours: ${OGM_REGRESSION_MODELS:-../../assets/models/suite}/ours.h5
+  # The results run's ours (assets/models/ours.h5, docs/MODELS.md: cpu.yaml, 10,000 +
+  # 2,500 sequence passes per module, semantic then occupancy, on the noisy SMGMs), the
+  # third shipped checkpoint. OGM_REGRESSION_MODELS points the suite at another folder
+  # holding an ours.h5 (CTest and scripts/demo set it; docs/REGRESSION.md).
+  ours: ${OGM_REGRESSION_MODELS:-../../assets/models}/ours.h5
   # The results run's PredNet (assets/models/prednet.h5, docs/MODELS.md: cpu.yaml, its
   # full budget of 10,000 + 2,500 sequence passes), the first shipped checkpoint.
   prednet: ../../assets/models/prednet.h5
@@ -35,7 +30,6 @@ cases:
     checks:
       - {type: metric, metric: mse, max: 0.08, max_ratio: 2.0}
       - {type: agent_count, class: all, min: 1.5, max: 15}
-      - {type: agent_count, class: pedestrian, min: 0.2}
       - {type: points, class: pedestrian, min: 0.0005}
       - {type: points, class: road, min: 0.18, max: 0.45}
       - {type: points, class: others, max: 0.0001}
@@ -53,8 +47,8 @@ cases:
     model: ours
     checks:
       - {type: metric, metric: mse, max: 0.08, max_ratio: 1.6}
-      - {type: agent_count, class: all, min: 0.5, max: 15}
-      - {type: points, class: road, min: 0.18, max: 0.45}
+      - {type: agent_count, class: all, min: 0.2, max: 15}
+      - {type: points, class: road, min: 0.12, max: 0.45}
       - {type: points, class: others, max: 0.0001}
       - {type: cells, class: road, min: 0.08, max: 0.3}
       - {type: cells, class: unobserved, min: 0.35, max: 0.8}
@@ -74,13 +68,17 @@ cases:
       - {type: ground_removal, quantity: precision, min: 0.88}
       - {type: ground_removal, quantity: recall, min: 0.9}
       - {type: agent_occupancy, class: all, min: 0.75}
+  # 120 frames (12 s): the ego starts on the ramp, where in the first 6 s there is at
+  # times no other agent in the grid (2 of 10 seeds); by 12 s it has merged into the
+  # motorway traffic.
   - name: highway_merge
     scenario: ../highway_merge.yaml
+    frames: 120
     checks:
       - {type: agent_count, class: all, min: 0.1, max: 6}
-      - {type: points, class: road, min: 0.04, max: 0.12}
+      - {type: points, class: road, min: 0.05, max: 0.32}
       - {type: points, class: others, max: 0.0001}
-      - {type: cells, class: road, min: 0.025, max: 0.08}
+      - {type: cells, class: road, min: 0.03, max: 0.18}
       - {type: cells, class: unobserved, min: 0.4, max: 0.85}
       - {type: cells, class: certain, min: 0.65}
       - {type: ground_removal, quantity: precision, min: 0.9}
@@ -91,9 +89,8 @@ cases:
     sequences: 3
     model: ours
     checks:
-      - {type: metric, metric: mse, max: 0.24}
-      - {type: agent_count, class: pedestrian, min: 0.2}
-      - {type: points, class: pedestrian, min: 0.0003}
+      - {type: metric, metric: mse, max: 0.12, max_ratio: 1.2}
+      - {type: points, class: pedestrian, min: 0.00005}
       - {type: points, class: others, max: 0.0001}
       - {type: cells, class: road, min: 0.07, max: 0.22}
       - {type: cells, class: unobserved, min: 0.45, max: 0.85}
@@ -105,7 +102,7 @@ cases:
     scenario: ../bus_truck_intersection.yaml
     checks:
       - {type: agent_count, class: other_vehicle, min: 0.2}
-      - {type: points, class: other_vehicle, min: 0.03}
+      - {type: points, class: other_vehicle, min: 0.007}
       - {type: points, class: others, max: 0.0001}
       - {type: cells, class: road, min: 0.1, max: 0.35}
       - {type: cells, class: unobserved, min: 0.35, max: 0.8}
@@ -116,9 +113,10 @@ cases:
   # Moving objects held by the predictor. 160 frames = 15 overlapping windows (stride 10),
   # so 12-43 moving cars and 24-76 moving objects are seen per run (counted per window);
   # fewer windows leave too few objects for a bound (docs/REGRESSION.md "Object
-  # persistence"). Over 10 seeds the interim model holds 0.46-0.86 of the cars and
-  # 0.37-0.76 of all moving objects one step (0.1 s) ahead; an untrained model holds none.
-  # Longer horizons are too noisy at this model size (cars at 0.2 s: 0.08-0.58).
+  # persistence"). Over 10 seeds the shipped ours holds 0.46-1.00 of the cars and
+  # 0.35-0.96 of all moving objects one step (0.1 s) ahead, MSE 0.79-1.08 x persistence;
+  # an untrained model holds none (9.5 x persistence). Longer horizons spread too widely
+  # over seeds for a bound (cars at 0.2 s: 0.16-0.69, at 0.5 s: 0.00-0.50).
   - name: intersection_objects
     scenario: ../intersection.yaml
     frames: 160

@@ -1,8 +1,8 @@
 # Regression suites in CTest (docs/REGRESSION.md), included from tests/pipeline/CMakeLists.txt:
 #  - test_pipeline's runner tests call the real ogmsim binary;
-#  - the suite's model: assets/models/ours.h5 once the results run ships it, else the
-#    committed interim assets/models/suite/ours.h5, else fixture `regression_model`
-#    (scripts/regression-model trains a stand-in once per ctest run);
+#  - the suite's model: the shipped assets/models/ours.h5 (docs/MODELS.md), or in a checkout
+#    without it fixture `regression_model` (scripts/regression-model trains a stand-in once
+#    per ctest run);
 #  - every case of scenarios/suites/default.yaml is one test, label `regression`;
 #  - the planted-fault test (label `regression`): each fault on its case must fail it.
 target_compile_definitions(test_pipeline PRIVATE OGMSIM_BIN="$<TARGET_FILE:ogmsim>")
@@ -14,9 +14,6 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${OGM_SUITE})
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/assets/models/ours.h5)
   set(OGM_MODELS_DIR ${PROJECT_SOURCE_DIR}/assets/models)
-elseif(EXISTS ${PROJECT_SOURCE_DIR}/assets/models/suite/ours.h5)
-  # the committed interim suite model (predictor/configs/suite.yaml, docs/REGRESSION.md)
-  set(OGM_MODELS_DIR ${PROJECT_SOURCE_DIR}/assets/models/suite)
 else()
   set(OGM_MODELS_DIR ${OGM_REGRESSION_DIR}/models)
   add_test(NAME regression_model
