@@ -45,9 +45,11 @@ std::vector<float> runBaseline(int which, const float* observed, int obs, const 
 
 }  // namespace
 
-std::size_t checkEvaluateInput(const EvaluateOptions& o) {
+namespace {
+
+// checkEvaluateInput on a dataset already open (evaluateRun reads it next).
+std::size_t checkInput(const EvaluateOptions& o, const io::DatasetReader& data) {
   const io::Split split = io::splitFromName(o.split);
-  io::DatasetReader data(o.data);
   const int frames = data.attributes().sequence_length;
   if (frames - core::kObservedFrames < 1)
     throw core::Error(o.data.string() + ": sequences of " + std::to_string(frames) +
@@ -62,10 +64,14 @@ std::size_t checkEvaluateInput(const EvaluateOptions& o) {
   return n;
 }
 
+}  // namespace
+
+std::size_t checkEvaluateInput(const EvaluateOptions& o) { return checkInput(o, io::DatasetReader(o.data)); }
+
 EvaluateResult evaluateRun(const EvaluateOptions& o) {
-  const std::size_t n = checkEvaluateInput(o);
-  const io::Split split = io::splitFromName(o.split);
   io::DatasetReader data(o.data);
+  const std::size_t n = checkInput(o, data);
+  const io::Split split = io::splitFromName(o.split);
   const auto& attrs = data.attributes();
   const core::GridSpec spec = attrs.grid;
   const int frames = attrs.sequence_length, obs = core::kObservedFrames, steps = frames - obs;

@@ -19,6 +19,9 @@ using nlohmann::json;
 
 namespace {
 
+// The split the samples come from, for the report's prose ("test" when not recorded).
+std::string samplesWord(const ReportInput& in) { return in.split.empty() ? std::string("test") : in.split; }
+
 std::string f(const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, v);
@@ -293,7 +296,7 @@ std::string markdownTable(const ReportInput& in) {
       << f("%.3f", 1000 * s.dynamic_mse.overall.sem) << " (cell ± " << f("%.4f", 1000 * s.dynamic_mse.cellwise.sem)
       << ") | " << (m.latency_ms >= 0 ? f("%.1f", m.latency_ms) : std::string("—")) << " |\n";
   }
-  o << "\nMean over " << n << " " << (in.split.empty() ? std::string("test") : in.split)
+  o << "\nMean over " << n << " " << samplesWord(in)
     << " samples × predicted frames. ± is the standard error over samples; \"cell ±\" is the cell-wise "
        "standard error the paper reports (over samples × frames × cells). Lower is better for all three.\n\n";
   o << "## IS: predicted frames lacking a class the ground truth has (%)\n\n"
@@ -507,9 +510,9 @@ ReportOutput writeReport(const ReportInput& in, const fs::path& dir) {
          "img,video{max-width:100%}</style></head><body>\n";
     h << "<h1>Evaluation of " << htmlEscape(in.data_file) << (in.split.empty() ? "" : " (" + htmlEscape(in.split) + ")")
       << "</h1>\n";
-    h << "<p>" << (in.models.empty() ? 0 : in.models.front().metrics.samples) << " "
-      << htmlEscape(in.split.empty() ? std::string("test") : in.split) << " samples, " << steps
-      << " predicted frames at " << f("%.2f", in.frame_dt) << " s, grid " << htmlEscape(in.spec.str())
+    h << "<p>" << (in.models.empty() ? 0 : in.models.front().metrics.samples) << " " << htmlEscape(samplesWord(in))
+      << " samples, " << steps << " predicted frames at " << f("%.2f", in.frame_dt) << " s, grid "
+      << htmlEscape(in.spec.str())
       << ". Files: <a href=\"metrics.json\">metrics.json</a>, <a href=\"table.md\">table.md</a>, "
          "<a href=\"per_step.csv\">per_step.csv</a>.</p>\n";
     h << "<h2>Metrics</h2>\n<table><tr><th>model</th><th>kind</th><th>MSE ×10⁻²</th><th>IS</th><th>IS: frames lacking "
