@@ -147,6 +147,24 @@ class RunStateTest(unittest.TestCase):
         self.assertIn("models/ours.h5", r.stderr)
         self.assertIn("SHA-256", r.stderr)
 
+    def test_a_save_that_would_change_too_much_is_refused_before_copying(self):
+        self.assertEqual(self.call("save").returncode, 0)
+        before = tree(self.state)
+        # 2 MB of new checkpoint: over a 1 MB budget, so nothing is copied
+        write(os.path.join(self.run_dir, "models", "ours.last.h5"), b"\x89HDF" + b"x" * 2_000_000)
+        r = self.call("save", "--max-mb", "1")
+        self.assertEqual(r.returncode, 2)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1)
+        self.assertIn("models/ours.last.h5", r.stderr)
+        self.assertIn("--max-mb", r.stderr)
+        self.assertEqual(tree(self.state), before)
+        # only what changed counts: the unchanged files fit any budget, the change fits 3 MB
+        r = self.call("save", "--max-mb", "3")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("1 new or changed", r.stdout)
+        self.assertEqual(self.call("save", "--max-mb", "0.001").returncode, 0)
+        self.assertEqual(self.call("save", "--max-mb", "0").returncode, 2)
+
 
 if __name__ == "__main__":
     unittest.main()
