@@ -266,6 +266,25 @@ class ResultsTables(unittest.TestCase):
                                                                                "samples": 9}}}}
         self.assertIn("| 25.0 % (2.5 se) / -25.0 % / 0.0 % |", self.rt.block_fixes(doc, "").splitlines()[2])
 
+    def test_fix_changes_table_pairs_each_model_with_itself_without_the_fix(self):
+        doc = fixture()
+        doc["fixes"] = [{"fix": "longer stage 2", "evaluation": "fix", "ours": "ours-s2", "prednet": "prednet-s2",
+                         "reference": {"evaluation": "test", "ours": "ours", "prednet": "prednet"}}]
+        self.assertNotIn("What each fix changed", self.rt.block_fixes(doc, ""))  # no fix_changes record
+        doc["fix_changes"] = [
+            {"fix": "longer stage 2", "evaluation": "fix", "reference": "test", "models": {
+                "ours": {"with": "ours-s2", "without": "ours", "without_mean": {"mse": 0.02},
+                         "paired": {"mse": {"diff": 0.002, "stderr": 0.0005, "samples": 9}}}}},
+            {"fix": "wide", "evaluation": "fix-wide", "reference": "variants", "models": {},
+             "unpaired": "the two evaluations differ in samples"},
+            {"fix": "dyn", "evaluation": "fix-dyn", "reference": "variants", "models": {}, "unpaired": "not run yet"}]
+        rows = self.rt.block_fixes(doc, "").splitlines()
+        # 0.002 lower of 0.02: a 10 % reduction, 4 paired standard errors; IS and dynamic MSE unpaired
+        self.assertIn("| longer stage 2 | ours | `ours` (`test`) → `ours-s2` (`fix`) | 10.0 % (4.0 se) / – / – |", rows)
+        self.assertIn("| wide | – | `variants` → `fix-wide` | not paired: the two evaluations differ in samples |",
+                      rows)
+        self.assertFalse(any(r.startswith("| dyn |") for r in rows))  # not run yet: no row
+
     def test_ablations_list_missing_evaluations(self):
         doc = fixture()
         doc["ablations"] = [{"model": "ours", "evaluation": "test"},
@@ -567,6 +586,42 @@ class CollectResults(unittest.TestCase):
             self.assertEqual(ev[0]["qualitative"], earlier["qualitative"])
             self.assertEqual(ev[0]["curves"], earlier["curves"])
             self.assertEqual(sorted(os.listdir(os.path.join(figs, "test"))), ["curve_mse.png", "qualitative_3.png"])
+
+    def test_fix_changes_pair_only_evaluations_of_the_same_samples(self):
+        cr = load_script("collect-results")
+
+        def ev(name, models, data="d.h5", samples=3):
+            d = os.path.join(run, "eval")
+            os.makedirs(os.path.join(d, name), exist_ok=True)
+            with open(os.path.join(d, name + ".meta.json"), "w") as f:
+                json.dump({"title": name, "data": data}, f)
+            with open(os.path.join(d, name, "metrics.json"), "w") as f:
+                json.dump({"split": "test", "samples": samples, "data": data, "model_order": list(models),
+                           "models": {k: {"mse": {"mean": sum(v) / len(v)}, "per_sample": {"mse": v}}
+                                      for k, v in models.items()}}, f)
+
+        with tempfile.TemporaryDirectory() as tmp:
+            run = os.path.join(tmp, "run")
+            pers = [0.5, 0.6, 0.7]
+            ev("test", {"ours": [0.3, 0.4, 0.5], "prednet": [0.3, 0.3, 0.3], "persistence": pers})
+            ev("fix", {"ours-s2": [0.2, 0.4, 0.3], "prednet-s2": [0.3, 0.3, 0.3], "persistence": pers})
+            ev("other", {"ours-s2": [0.2, 0.4, 0.3], "prednet-s2": [0.3, 0.3, 0.3], "persistence": [0.5, 0.6, 0.8]})
+            ev("other-data", {"ours-s2": [0.2, 0.4, 0.3], "persistence": pers}, data="e.h5")
+            fixes = [{"fix": f, "evaluation": f, "ours": "ours-s2", "prednet": "prednet-s2",
+                      "reference": {"evaluation": "test", "ours": "ours", "prednet": "prednet"}}
+                     for f in ("fix", "other", "other-data", "missing")]
+            got = cr.fix_changes(run, fixes)
+        o = got[0]["models"]["ours"]
+        self.assertEqual((o["with"], o["without"]), ("ours-s2", "ours"))
+        # (without - with) per sample: 0.1, 0.0, 0.2 -> mean 0.1, stderr 0.1 / sqrt(3)
+        self.assertAlmostEqual(o["paired"]["mse"]["diff"], 0.1)
+        self.assertAlmostEqual(o["paired"]["mse"]["stderr"], 0.1 / 3 ** 0.5)
+        self.assertAlmostEqual(o["without_mean"]["mse"], 0.4)
+        self.assertAlmostEqual(got[0]["models"]["prednet"]["paired"]["mse"]["diff"], 0.0)
+        self.assertIn("persistence's per-sample scores", got[1]["unpaired"])
+        self.assertIn("data", got[2]["unpaired"])
+        self.assertEqual(got[3]["unpaired"], "not run yet")
+        self.assertFalse(any(g["models"] for g in got[1:]))
 
     def test_paired_block_rows_and_missing_scores(self):
         rt = load_script("results-tables")
