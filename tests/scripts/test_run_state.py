@@ -152,6 +152,11 @@ class RunStateTest(unittest.TestCase):
         before = tree(self.state)
         # 2 MB of new checkpoint: over a 1 MB budget, so nothing is copied
         write(os.path.join(self.run_dir, "models", "ours.last.h5"), b"\x89HDF" + b"x" * 2_000_000)
+        r = self.call("save", "--dry-run")  # lists the change, copies nothing
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("models/ours.last.h5", r.stdout)
+        self.assertIn("would change 1 files", r.stdout)
+        self.assertEqual(tree(self.state), before)
         r = self.call("save", "--max-mb", "1")
         self.assertEqual(r.returncode, 2)
         self.assertEqual(len(r.stderr.strip().splitlines()), 1)
@@ -164,6 +169,32 @@ class RunStateTest(unittest.TestCase):
         self.assertIn("1 new or changed", r.stdout)
         self.assertEqual(self.call("save", "--max-mb", "0.001").returncode, 0)
         self.assertEqual(self.call("save", "--max-mb", "0").returncode, 2)
+
+    def test_a_finished_runs_resume_state_is_kept_only_for_shipped_models(self):
+        for rel in ("models/ours-x.h5", "models/ours-x.last.h5", "models/ours-x.semantic.last.h5",
+                    "models/prednet.last.h5", "models/ours-y.last.h5"):
+            write(os.path.join(self.run_dir, rel), b"\x89HDF " + rel.encode())
+        write(os.path.join(self.run_dir, "models", "ours-x.done"), b"")
+        # ours-y is still training: its resume state goes into the state
+        self.assertEqual(self.call("save").returncode, 0)
+        saved = tree(self.state)
+        self.assertIn(os.path.join("models", "ours-x.h5"), saved)
+        self.assertNotIn(os.path.join("models", "ours-x.last.h5"), saved)
+        self.assertNotIn(os.path.join("models", "ours-x.semantic.last.h5"), saved)
+        self.assertIn(os.path.join("models", "prednet.last.h5"), saved)  # shipped: export-models needs it
+        self.assertIn(os.path.join("models", "ours-y.last.h5"), saved)
+        # ours-y finishes: the resume state the state already holds stays as it was saved (neither
+        # a deletion nor an update to submit), and a restore still checks it against the manifest
+        write(os.path.join(self.run_dir, "models", "ours-y.last.h5"), b"\x89HDF final epoch")
+        write(os.path.join(self.run_dir, "models", "ours-y.done"), b"")
+        r = self.call("save")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("1 new or changed", r.stdout)  # ours-y.done
+        self.assertEqual(tree(self.state)[os.path.join("models", "ours-y.last.h5")], b"\x89HDF models/ours-y.last.h5")
+        fresh = os.path.join(self.tmp.name, "fresh")
+        r = subprocess.run([sys.executable, SCRIPT, "restore", "--run", fresh, "--state", self.state],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
 
 
 if __name__ == "__main__":
