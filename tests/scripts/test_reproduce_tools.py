@@ -225,5 +225,29 @@ class HeaderHash(unittest.TestCase):
             self.assertIn("header", r.stderr)
 
 
+class Lanes(unittest.TestCase):
+    """scripts/reproduce-lanes' arguments: only a bad one is tried, so no lane starts."""
+
+    def lanes(self, *args):
+        with tempfile.TemporaryDirectory() as d:
+            env = dict(os.environ, OGM_RUN=os.path.join(d, "run"))
+            r = subprocess.run([os.path.join(ROOT, "scripts", "reproduce-lanes"), *args],
+                               capture_output=True, text=True, env=env)
+            self.assertFalse(os.path.exists(os.path.join(d, "run", "logs", "lane-a.pid")))
+            return r
+
+    def test_help_prints_the_usage_and_starts_nothing(self):
+        r = self.lanes("--help")
+        self.assertEqual(r.returncode, 0)
+        self.assertIn("--lane a|b STEP", r.stdout)
+
+    def test_an_unknown_argument_is_one_line_and_exit_2(self):
+        for args in (["--bogus"], ["--lane", "c", "evaluate"], ["--lane", "a"], ["--restore", "x"]):
+            r = self.lanes(*args)
+            self.assertEqual(r.returncode, 2, args)
+            self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+            self.assertIn(args[-1], r.stderr)  # names the value it refused
+
+
 if __name__ == "__main__":
     unittest.main()
