@@ -234,6 +234,8 @@ class Lanes(unittest.TestCase):
             r = subprocess.run([os.path.join(ROOT, "scripts", "reproduce-lanes"), *args],
                                capture_output=True, text=True, env=env)
             self.assertFalse(os.path.exists(os.path.join(d, "run", "logs", "lane-a.pid")))
+            if r.returncode == 2:  # refused before anything was made
+                self.assertFalse(os.path.exists(os.path.join(d, "run")))
             return r
 
     def test_help_prints_the_usage_and_starts_nothing(self):
