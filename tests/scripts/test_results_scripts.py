@@ -147,6 +147,52 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("| 84.0 | 89.0 | 94.0 |", obs)
         self.assertIn("| 74.0 | 79.0 | 84.0 |", latest)
 
+    def test_semantic_iou_columns_cover_every_label_set_of_the_table(self):
+        doc = fixture()
+        full = ["unobserved", "car", "other_vehicle", "bicyclist", "pedestrian", "road"]
+        four = ["unobserved", "vehicle", "cyclist", "pedestrian"]
+
+        def forecast(variant, names, iou):
+            s = {"accuracy": [0.5] * 15, "miou": [0.2] * 15, "accuracy_all": 0.5, "miou_all": 0.2,
+                 "iou_all": {c: iou for c in names[1:]}}
+            return {"variant": variant, "class_names": names, "samples": 4, "model": s}
+        m = doc["evaluations"][0]["models"]
+        m["ours"]["semantic_forecast"] = forecast("4-label", four, 0.3)
+        m["prednet"]["semantic_forecast"] = forecast("full", full, 0.1)  # a second label set
+        t = self.rt.block_semantic(doc, "test").splitlines()
+        header = [c.strip() for c in t[2].split("|")]
+        iou = [c for c in header if c.startswith("IoU")]
+        self.assertEqual(iou, ["IoU car", "IoU other_vehicle", "IoU vehicle", "IoU bicyclist", "IoU cyclist",
+                               "IoU pedestrian"])
+        four_row = next(line for line in t if line.startswith("| " + self.rt.name("ours") + " |"))
+        full_row = next(line for line in t if line.startswith("| " + self.rt.name("prednet") + " |"))
+        # each label set fills its own columns; the other set's are "–"
+        self.assertTrue(four_row.endswith("| – | – | 30.0 | – | 30.0 | 30.0 |"), four_row)
+        self.assertTrue(full_row.endswith("| 10.0 | 10.0 | – | 10.0 | – | 10.0 |"), full_row)
+
+    def test_class_weights_table_and_a_run_without_them(self):
+        doc = fixture()
+        self.assertIn("has no class weights", self.rt.block_class_weights(doc, "ours-b.semantic"))
+        names = ["unobserved", "car", "pedestrian"]
+        doc["evaluations"][0]["models"]["ours"]["semantic_forecast"] = {"variant": "full", "class_names": names}
+        doc["training"] = [{"name": "ours-b.semantic", "class_weights": {
+            "method": "median_frequency", "cells": [750, 200, 50], "weights": [0.2667, 1.0, 4.0]}}]
+        t = self.rt.block_class_weights(doc, "ours-b.semantic")
+        self.assertIn("the 1,000 cells", t)
+        self.assertIn("| unobserved | 750 | 75.000 | 0.267 |", t)
+        self.assertIn("| pedestrian | 50 | 5.000 | 4.000 |", t)
+
+    def test_training_table_names_runs_on_a_subset_of_the_split(self):
+        doc = fixture()
+        doc["training"] = [{"name": "full-run", "train_sequences": {"used": 10, "of": 10}},
+                           {"name": "dyn-run", "train_sequences": {"used": 563, "of": 1000}},
+                           {"name": "old-run"}]
+        t = self.rt.block_training(doc, "")
+        self.assertIn("`dyn-run` on 563 of 1,000 training sequences (56.3 %)", t)
+        self.assertNotIn("`full-run` on", t)
+        doc["training"] = doc["training"][:1]
+        self.assertNotIn("subset", self.rt.block_training(doc, ""))
+
     def test_is_missing_rows_and_builds_without_the_counts(self):
         doc = fixture()
         self.assertIn("has no missing-class counts", self.rt.block_is_missing(doc, "test"))
@@ -377,6 +423,18 @@ class CollectResults(unittest.TestCase):
             self.assertAlmostEqual(t[0]["recent_rates"]["stage1"], 2.0)
             self.assertEqual(t[0]["val_curve"], [{"passes": 10, "stage": 1, "val_loss": 0.3},
                                                  {"passes": 20, "stage": 1, "val_loss": 0.4}])
+            self.assertNotIn("train_sequences", t[0])
+            self.assertNotIn("class_weights", t[0])
+            # the log's subset of the split and class weights travel with the record
+            log2 = dict(log, train_sequences={"used": 5, "of": 9},
+                        class_weights={"method": "median_frequency", "cells": [3, 1], "weights": [0.5, 1.5]})
+            with open(os.path.join(run, "models", "prednet.log.json"), "w") as f:
+                json.dump(log2, f)
+            t2 = cr.training(run)
+            self.assertEqual(t2[0]["train_sequences"], {"used": 5, "of": 9})
+            self.assertEqual(t2[0]["class_weights"]["weights"], [0.5, 1.5])
+            with open(os.path.join(run, "models", "prednet.log.json"), "w") as f:
+                json.dump(log, f)
             # compute: time used so far + the remaining passes at the run's recent rate, stage 2
             # at the probe's (no stage-2 epoch yet)
             with open(os.path.join(run, "plan.json"), "w") as f:
