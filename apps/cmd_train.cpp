@@ -34,7 +34,8 @@ const bool registered = registerCommand(
                       "CKPT.log.json (per-epoch losses) and, for ours, CKPT.semantic.*")
            ->required();
        sub.add_flag("--resume", a->resume, "Continue from CKPT.last.h5 (bit-identical at the same --threads)");
-       sub.add_option("--threads", a->threads, "Torch threads (its default here is 1; 0 = all cores)")
+       sub.add_option("--threads", a->threads,
+                      "Torch threads, set explicitly (Torch's own default here is 1; 0 = all cores)")
            ->capture_default_str();
        sub.add_option("--device", a->device, "cpu or cuda (when the linked LibTorch has CUDA)")->capture_default_str();
        sub.add_option("--semantic", a->semantic, "ours: a trained semantic checkpoint instead of training one first");

@@ -42,7 +42,7 @@ std::string describe(const core::ScenarioConfig& c) {
 const bool registered = registerCommand(
     {"validate", "Parse and check scenario files (or .sumocfg) without running them", 90, [](CLI::App& sub) -> Runner {
        auto files = std::make_shared<std::vector<std::string>>();
-       sub.add_option("files", *files, "Scenario YAML or .sumocfg files")->required();
+       sub.add_option("files", *files, "Scenario YAML, .sumocfg or suite YAML files")->required();
        return [files] {
          int bad = 0;
          for (const auto& f : *files) {
