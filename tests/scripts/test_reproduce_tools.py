@@ -251,5 +251,18 @@ class Lanes(unittest.TestCase):
             self.assertIn(args[-1], r.stderr)  # names the value it refused
 
 
+class Reproduce(unittest.TestCase):
+    def test_help_prints_the_header_and_makes_nothing(self):
+        with tempfile.TemporaryDirectory() as d:
+            env = dict(os.environ, OGM_RUN=os.path.join(d, "run"), OGMSIM=os.path.join(d, "no-binary"))
+            r = subprocess.run([os.path.join(ROOT, "scripts", "reproduce"), "--help"], capture_output=True,
+                               text=True, env=env)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("scripts/reproduce --estimate", r.stdout)
+            self.assertIn("OGM_INTERIM_FORCE", r.stdout)  # the whole header, not its first lines
+            self.assertNotIn("set -euo", r.stdout)
+            self.assertFalse(os.path.exists(os.path.join(d, "run")))  # before mkdir and the binary check
+
+
 if __name__ == "__main__":
     unittest.main()
