@@ -330,6 +330,13 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("| wide | – | `variants` → `fix-wide` | not paired: the two evaluations differ in samples |",
                       rows)
         self.assertFalse(any(r.startswith("| dyn |") for r in rows))  # not run yet: no row
+        self.assertNotIn("PredNet without it", "\n".join(rows))  # no fix with against_unfixed
+        # ours with the fix against the untouched PredNet: 0.001 of 0.025 lower is 4 %, 2 se
+        doc["fix_changes"][0]["against_unfixed"] = {
+            "ours": "ours-s2", "prednet": "prednet", "prednet_mean": {"mse": 0.025, "is": 6.0},
+            "paired": {"mse": {"diff": 0.001, "stderr": 0.0005, "samples": 9}}}
+        rows = self.rt.block_fixes(doc, "").splitlines()
+        self.assertIn("| longer stage 2 | `ours-s2` (`fix`) | `prednet` (`test`) | 4.0 % (2.0 se) / – / – |", rows)
 
     def test_ablations_list_missing_evaluations(self):
         doc = fixture()
@@ -669,6 +676,7 @@ class CollectResults(unittest.TestCase):
                       "reference": {"evaluation": "test", "ours": "ours", "prednet": "prednet"}}
                      for f in ("fix", "other", "other-data", "missing")]
             got = cr.fix_changes(run, fixes)
+            same_prednet = cr.fix_changes(run, [dict(fixes[0], prednet="prednet")])
         o = got[0]["models"]["ours"]
         self.assertEqual((o["with"], o["without"]), ("ours-s2", "ours"))
         # (without - with) per sample: 0.1, 0.0, 0.2 -> mean 0.1, stderr 0.1 / sqrt(3)
@@ -680,6 +688,14 @@ class CollectResults(unittest.TestCase):
         self.assertIn("data", got[2]["unpaired"])
         self.assertEqual(got[3]["unpaired"], "not run yet")
         self.assertFalse(any(g["models"] for g in got[1:]))
+        # ours-s2 against the PredNet without the fix: (prednet - ours-s2) = 0.1, -0.1, 0.0
+        x = got[0]["against_unfixed"]
+        self.assertEqual((x["ours"], x["prednet"]), ("ours-s2", "prednet"))
+        self.assertAlmostEqual(x["paired"]["mse"]["diff"], 0.0)
+        self.assertAlmostEqual(x["paired"]["mse"]["stderr"], 0.1 / 3 ** 0.5)
+        self.assertAlmostEqual(x["prednet_mean"]["mse"], 0.3)
+        # a fix that leaves PredNet as it was has no such entry (the first table holds that gap)
+        self.assertNotIn("against_unfixed", same_prednet[0])
 
     def test_paired_block_rows_and_missing_scores(self):
         rt = load_script("results-tables")
