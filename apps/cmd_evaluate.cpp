@@ -17,8 +17,9 @@ namespace ogm::app {
 namespace {
 
 struct Args {
-  std::string data, out, split = "test", baselines = "persistence,constant_velocity", device = "cpu",
-                         semantic_inputs = "model";
+  std::string data, out,
+      split = "test", baselines = "persistence,constant_velocity,ego_motion_persistence,oracle_motion", device = "cpu",
+      semantic_inputs = "model";
   std::vector<std::string> models, preds;
   std::vector<std::size_t> qualitative_samples;
   std::size_t max_samples = 0;
@@ -52,7 +53,8 @@ const bool registered = registerCommand(
                       "Prediction FILE.h5 in the `predict` layout (pred_eogm [N,15,2,H,W]) made by any program "
                       "(repeatable)");
        sub.add_option("--baselines", a->baselines,
-                      "Comma-separated non-learned baselines (persistence, constant_velocity) or 'none'")
+                      "Comma-separated non-learned references (persistence, constant_velocity, "
+                      "ego_motion_persistence, oracle_motion: an oracle, it reads the true future) or 'none'")
            ->capture_default_str();
        sub.add_option("--out", a->out, "Report folder DIR (replaced as a whole when complete)")->required();
        sub.add_option("--split", a->split, "Split to evaluate: train, val or test")->capture_default_str();

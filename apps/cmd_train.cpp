@@ -1,4 +1,5 @@
-// `ogmsim train`: train ours | semantic | prednet | double-prong (predictor/model/trainer.hpp).
+// `ogmsim train`: train ours | semantic | prednet | double-prong | ours-motion | prednet-motion
+// (predictor/model/trainer.hpp).
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -22,11 +23,12 @@ struct Args {
 };
 
 const bool registered = registerCommand(
-    {"train", "Train a predictor (ours, semantic, prednet, double-prong) on a dataset", 50,
+    {"train", "Train a predictor (ours, semantic, prednet, double-prong, ours-motion, prednet-motion) on a dataset", 50,
      [](CLI::App& sub) -> Runner {
        auto a = std::make_shared<Args>();
        sub.add_option("--data", a->data, "Dataset FILE.h5 with 'train' and 'val' splits (ogmsim generate)")->required();
-       sub.add_option("--model", a->model, "Model type: ours | semantic | prednet | double-prong")
+       sub.add_option("--model", a->model,
+                      "Model type: ours | semantic | prednet | double-prong | ours-motion | prednet-motion")
            ->capture_default_str();
        sub.add_option("--config", a->config, "Model YAML (predictor/configs/{paper,cpu,tiny}.yaml)")->required();
        sub.add_option("--out", a->out,

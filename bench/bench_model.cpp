@@ -38,6 +38,10 @@ model::Batch randomBatch(int n, int frames) {
   for (auto& v : b.smgm) v = static_cast<std::uint8_t>(rng() % 12);
   b.mask.resize(cells);
   for (auto& v : b.mask) v = static_cast<std::uint8_t>(rng() % 8 == 0);
+  // the motion models: an ego driving at 10 m/s while turning gently
+  b.resolution = 0.33;
+  for (int s = 0; s < n; ++s)
+    for (int t = 0; t < frames; ++t) b.ego_pose.insert(b.ego_pose.end(), {1.0 * t, 0.02 * t * t, 0.02 * t});
   return b;
 }
 
@@ -138,6 +142,24 @@ BENCHMARK_CAPTURE(BM_Infer, paper_ours, "paper", model::ModelType::kOurs)
     ->MeasureProcessCPUTime()
     ->MinTime(1.0);
 
+// The motion-aware models (motion.yaml): both modules of ours-motion are one U-Net pass.
+BENCHMARK_CAPTURE(BM_Infer, motion_ours, "motion", model::ModelType::kOursMotion)
+    ->ArgName("threads")
+    ->Arg(kThreads)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_Infer, motion_prednet, "motion", model::ModelType::kPrednetMotion)
+    ->ArgName("threads")
+    ->Arg(kThreads)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(1.0);
+
 void BM_Train(benchmark::State& st, const std::string& cfg_name, model::ModelType type, model::Stage stage) {
   model::setThreads(static_cast<int>(st.range(0)));
   const auto cfg = config(cfg_name);
@@ -188,6 +210,15 @@ BENCHMARK_CAPTURE(BM_Train, cpu_ours_stage1, "cpu", model::ModelType::kOurs, mod
     ->MeasureProcessCPUTime()
     ->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_Train, cpu_double_prong_stage1, "cpu", model::ModelType::kDoubleProng, model::Stage::kNextFrame)
+    ->ArgName("threads")
+    ->Arg(kThreads)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(1.0);
+
+BENCHMARK_CAPTURE(BM_Train, motion_ours, "motion", model::ModelType::kOursMotion, model::Stage::kNextFrame)
     ->ArgName("threads")
     ->Arg(kThreads)
     ->Arg(1)

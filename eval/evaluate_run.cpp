@@ -18,7 +18,8 @@ namespace ogm::eval {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& baselineNames() {
-  static const std::vector<std::string> n = {"persistence", "constant_velocity"};
+  static const std::vector<std::string> n = {"persistence", "constant_velocity", "ego_motion_persistence",
+                                             "oracle_motion"};
   return n;
 }
 
@@ -37,10 +38,34 @@ struct Scored {
   std::vector<SampleScores> per_sample;  // by sample index: threads write distinct entries
 };
 
+constexpr int kOracleBaseline = 3;  // index of oracle_motion in baselineNames()
+
+/// `truth` is read by ego-motion persistence (its observed poses) and by the oracle.
 std::vector<float> runBaseline(int which, const float* observed, int obs, const core::GridSpec& g, int steps,
-                               const core::EvalConfig& cfg) {
-  if (which == 0) return persistenceBaseline(observed, obs, g.rows, g.cols, steps);
-  return constantVelocityBaseline(observed, obs, g.rows, g.cols, steps, cfg.flow);
+                               const core::EvalConfig& cfg, const OracleInput& truth) {
+  switch (which) {
+    case 0:
+      return persistenceBaseline(observed, obs, g.rows, g.cols, steps);
+    case 1:
+      return constantVelocityBaseline(observed, obs, g.rows, g.cols, steps, cfg.flow);
+    case 2:
+      return egoMotionPersistenceBaseline(observed, truth.ego_pose, obs, g, steps);
+    default:
+      return oracleMotionBaseline(observed, obs, truth, g, steps);
+  }
+}
+
+/// Sample i of a batch read with ego_pose and agents, as the oracle reads it.
+OracleInput truthOf(const io::SampleBatch& b, std::size_t i) {
+  OracleInput t;
+  const auto T = static_cast<std::size_t>(b.frames), M = static_cast<std::size_t>(b.max_agents);
+  t.ego_pose = b.ego_pose.data() + i * T * 3;
+  t.max_agents = b.max_agents;
+  if (M > 0) {
+    t.agents = b.agents.data() + i * T * M * io::kAgentFields;
+    t.agents_valid = b.agents_valid.data() + i * T * M;
+  }
+  return t;
 }
 
 }  // namespace
@@ -130,11 +155,12 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
     const auto& bn = baselineNames();
     const auto it = std::find(bn.begin(), bn.end(), b);
     if (it == bn.end())
-      throw core::Error("evaluate: unknown baseline '" + b + "' (known: persistence, constant_velocity, or none)");
+      throw core::Error("evaluate: unknown baseline '" + b +
+                        "' (known: persistence, constant_velocity, ego_motion_persistence, oracle_motion, or none)");
     Scored s;
     s.baseline = static_cast<int>(it - bn.begin());
     s.name = unique(b);
-    s.kind = "baseline";
+    s.kind = s.baseline == kOracleBaseline ? "oracle" : "baseline";
     scored.push_back(std::move(s));
   }
   if (scored.empty()) throw core::Error("evaluate: nothing to score (no --model, no --pred, baselines none)");
@@ -162,9 +188,9 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
   const std::size_t batch_size = 16;
   for (std::size_t first = 0; first < n; first += batch_size) {
     const std::size_t count = std::min(batch_size, n - first);
-    const io::SampleBatch b =
-        data.read(split, first, count,
-                  io::kFieldEogm | io::kFieldDynamicMask | io::kFieldAgents | (any_semantic ? io::kFieldSmgm : 0u));
+    const io::SampleBatch b = data.read(split, first, count,
+                                        io::kFieldEogm | io::kFieldDynamicMask | io::kFieldAgents | io::kFieldEgoPose |
+                                            (any_semantic ? io::kFieldSmgm : 0u));
     std::vector<std::vector<std::vector<float>>> preds(scored.size(), std::vector<std::vector<float>>(count));
     std::vector<std::vector<std::vector<std::uint8_t>>> labels(scored.size(),
                                                                std::vector<std::vector<std::uint8_t>>(count));
@@ -199,7 +225,8 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
           auto& s = scored[si];
           if (s.baseline >= 0) {
             const auto t0 = std::chrono::steady_clock::now();
-            preds[si][i] = runBaseline(s.baseline, seq, obs, spec, steps, o.config);  // observed frames only
+            // the oracle reads the future; the others the observed frames only
+            preds[si][i] = runBaseline(s.baseline, seq, obs, spec, steps, o.config, truthOf(b, i));
             bl_ms[static_cast<std::size_t>(t)][si] +=
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
           }
@@ -295,14 +322,14 @@ EvaluateResult evaluateRun(const EvaluateOptions& o) {
   std::sort(picks.begin(), picks.end());
   picks.erase(std::unique(picks.begin(), picks.end()), picks.end());
   for (std::size_t idx : picks) {
-    const io::SampleBatch b = data.read(split, idx, 1, io::kFieldEogm);
+    const io::SampleBatch b = data.read(split, idx, 1, io::kFieldEogm | io::kFieldEgoPose | io::kFieldAgents);
     QualitativeCase c;
     c.sample = static_cast<int>(idx);
     c.observed = obs;
     c.gt = b.eogm;
     for (auto& s : scored)
       c.pred.push_back(s.reader ? s.reader->eogm(idx)
-                                : runBaseline(s.baseline, b.eogm.data(), obs, spec, steps, o.config));
+                                : runBaseline(s.baseline, b.eogm.data(), obs, spec, steps, o.config, truthOf(b, 0)));
     in.cases.push_back(std::move(c));
   }
   res.report = writeReport(in, o.out);

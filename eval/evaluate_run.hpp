@@ -28,8 +28,10 @@ struct EvaluateOptions {
   std::filesystem::path data;  ///< dataset file
   std::string split = "test";
   std::vector<PredictionSource> predictions;
-  /// Non-learned baselines: "persistence", "constant_velocity" (both by default).
-  std::vector<std::string> baselines = {"persistence", "constant_velocity"};
+  /// Non-learned references (baselineNames(), all by default): "persistence",
+  /// "constant_velocity", "ego_motion_persistence" and "oracle_motion" (kind "oracle":
+  /// it reads the true future poses and boxes).
+  std::vector<std::string> baselines = {"persistence", "constant_velocity", "ego_motion_persistence", "oracle_motion"};
   std::filesystem::path out;  ///< report folder (written atomically)
   core::EvalConfig config;
   std::size_t max_samples = 0;  ///< 0 = the whole split

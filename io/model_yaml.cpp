@@ -1,5 +1,7 @@
 #include "io/model_yaml.hpp"
 
+#include <cmath>
+
 #include "core/error.hpp"
 #include "core/labels.hpp"
 #include "io/yaml.hpp"
@@ -74,6 +76,35 @@ void checkPredNet(const core::PredNetConfig& p, const std::string& w) {
     fail("semantic_input_init must be 'glorot' or 'zero', got '" + p.semantic_input_init + "'");
 }
 
+void readMotion(const std::filesystem::path& file, const YAML::Node& n, core::MotionNetConfig& m) {
+  if (!n.IsDefined() || n.IsNull()) return;
+  checkKeys(file, n, "motion", {"channels", "max_flow", "ego_motion", "flow", "loss", "dynamic_weight"});
+  read(file, n, "channels", m.channels);
+  read(file, n, "max_flow", m.max_flow);
+  read(file, n, "ego_motion", m.ego_motion);
+  read(file, n, "flow", m.flow);
+  read(file, n, "loss", m.loss);
+  read(file, n, "dynamic_weight", m.dynamic_weight);
+}
+
+void checkMotion(const core::MotionNetConfig& m, const std::string& w) {
+  if (m.channels.size() < 2 || m.channels.size() > 6)
+    throw core::Error(w + ": motion.channels must list 2 to 6 widths, got " + std::to_string(m.channels.size()));
+  for (int c : m.channels)
+    if (c < 1 || c > 1024) throw core::Error(w + ": motion.channels must be in [1, 1024], got " + std::to_string(c));
+  if (!(m.max_flow > 0) || !(m.max_flow <= 64))
+    throw core::Error(w + ": motion.max_flow must be in (0, 64] cells/frame, got " + std::to_string(m.max_flow));
+  if (m.loss != "brier" && m.loss != "l1")
+    throw core::Error(w + ": motion.loss must be 'brier' or 'l1', got '" + m.loss + "'");
+  if (!(m.dynamic_weight >= 0) || !(m.dynamic_weight <= 1000))
+    throw core::Error(w + ": motion.dynamic_weight must be in [0, 1000], got " + std::to_string(m.dynamic_weight));
+}
+
+nlohmann::json toJson(const core::MotionNetConfig& m) {
+  return {{"channels", m.channels}, {"max_flow", m.max_flow}, {"ego_motion", m.ego_motion},
+          {"flow", m.flow},         {"loss", m.loss},         {"dynamic_weight", m.dynamic_weight}};
+}
+
 void checkStage(const core::TrainStageConfig& s, const std::string& w) {
   if (s.epochs < 0) throw core::Error(w + ": epochs must be >= 0");
   if (s.samples_per_epoch < 1) throw core::Error(w + ": samples_per_epoch must be >= 1");
@@ -120,6 +151,16 @@ core::PredNetConfig prednetFromJson(const nlohmann::json& j) {
   if (j.contains("semantic_input_init")) get(j, "semantic_input_init", p.semantic_input_init);
   return p;
 }
+core::MotionNetConfig motionFromJson(const nlohmann::json& j) {
+  core::MotionNetConfig m;
+  get(j, "channels", m.channels);
+  get(j, "max_flow", m.max_flow);
+  get(j, "ego_motion", m.ego_motion);
+  get(j, "flow", m.flow);
+  get(j, "loss", m.loss);
+  get(j, "dynamic_weight", m.dynamic_weight);
+  return m;
+}
 core::TrainStageConfig stageFromJson(const nlohmann::json& j) {
   core::TrainStageConfig s;
   get(j, "epochs", s.epochs);
@@ -145,7 +186,10 @@ void validateModelConfig(const core::ModelConfig& c, const std::string& w) {
       throw core::Error(w +
                         ": occupancy PredNets take 2 input channels (m(O), m(E)); stack_sizes[0] and "
                         "r_stack_sizes[0] must be 2");
+  checkMotion(c.motion, w);
   core::variantFromName(c.label_variant);
+  if (!(c.train.grad_clip >= 0) || !std::isfinite(c.train.grad_clip))
+    throw core::Error(w + ": train.grad_clip must be >= 0 (0 = off), got " + std::to_string(c.train.grad_clip));
   if (c.train.batch_size < 1) throw core::Error(w + ": train.batch_size must be >= 1");
   if (c.train.val_samples < 0) throw core::Error(w + ": train.val_samples must be >= 0");
   if (c.train.class_weights != "none" && c.train.class_weights != "median_frequency")
@@ -163,7 +207,8 @@ void validateModelConfig(const core::ModelConfig& c, const std::string& w) {
 core::ModelConfig loadModelConfig(const std::filesystem::path& file) {
   const YAML::Node root = loadYamlFile(file);
   core::ModelConfig c;
-  checkKeys(file, root, "root", {"frames", "extrap_start", "occupancy", "semantic", "double_prong", "labels", "train"});
+  checkKeys(file, root, "root",
+            {"frames", "extrap_start", "occupancy", "semantic", "double_prong", "motion", "labels", "train"});
   read(file, root, "frames", c.frames);
   read(file, root, "extrap_start", c.extrap_start);
   readPredNet(file, root["occupancy"], "occupancy", c.occupancy);
@@ -174,17 +219,19 @@ core::ModelConfig loadModelConfig(const std::filesystem::path& file) {
     readPredNet(file, dp["dynamic"], "double_prong.dynamic", c.dynamic_prong);
     read(file, dp, "dynamic_loss_weight", c.dynamic_loss_weight);
   }
+  readMotion(file, root["motion"], c.motion);
   read(file, root, "labels", c.label_variant);
   if (const YAML::Node t = root["train"]; t.IsDefined() && !t.IsNull()) {
     checkKeys(file, t, "train",
               {"batch_size", "val_samples", "seed", "stage1", "stage2", "time_loss_weights", "min_dynamic_cells",
-               "class_weights"});
+               "class_weights", "grad_clip"});
     read(file, t, "batch_size", c.train.batch_size);
     read(file, t, "val_samples", c.train.val_samples);
     read(file, t, "seed", c.train.seed);
     read(file, t, "time_loss_weights", c.train.time_loss_weights);
     read(file, t, "min_dynamic_cells", c.train.min_dynamic_cells);
     read(file, t, "class_weights", c.train.class_weights);
+    read(file, t, "grad_clip", c.train.grad_clip);
     readStage(file, t["stage1"], "train.stage1", c.train.stage1);
     readStage(file, t["stage2"], "train.stage2", c.train.stage2);
   }
@@ -214,6 +261,8 @@ nlohmann::json toJson(const core::ModelConfig& c) {
   // only when set: the configs of checkpoints written before the key existed stay equal
   if (c.train.min_dynamic_cells != 0) j["train"]["min_dynamic_cells"] = c.train.min_dynamic_cells;
   if (c.train.class_weights != "none") j["train"]["class_weights"] = c.train.class_weights;
+  if (c.train.grad_clip != 0) j["train"]["grad_clip"] = c.train.grad_clip;
+  j["motion"] = toJson(c.motion);
   return j;
 }
 
@@ -235,6 +284,9 @@ core::ModelConfig modelConfigFromJson(const nlohmann::json& j) {
   get(t, "time_loss_weights", c.train.time_loss_weights);
   if (t.contains("min_dynamic_cells")) get(t, "min_dynamic_cells", c.train.min_dynamic_cells);
   if (t.contains("class_weights")) get(t, "class_weights", c.train.class_weights);
+  if (t.contains("grad_clip")) get(t, "grad_clip", c.train.grad_clip);
+  // checkpoints written before the motion models existed have no section: the defaults
+  if (j.contains("motion")) c.motion = motionFromJson(j.at("motion"));
   c.train.stage1 = stageFromJson(t.at("stage1"));
   c.train.stage2 = stageFromJson(t.at("stage2"));
   validateModelConfig(c, "model config JSON");

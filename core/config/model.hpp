@@ -43,6 +43,7 @@ struct TrainStageConfig {
 
 struct TrainConfig {
   int batch_size = 4;       ///< sequences per optimisation step
+  double grad_clip = 0.0;   ///< clip the global gradient norm to this before each step; 0 = off [-]
   int val_samples = 64;     ///< validation sequences per epoch (the first ones of 'val'; 0 = all)
   std::uint64_t seed = 1;   ///< weight initialisation and data order
   TrainStageConfig stage1;  ///< next-frame, loss = weighted MAE of the E units
@@ -60,6 +61,21 @@ struct TrainConfig {
   std::vector<float> time_loss_weights;
 };
 
+/// The motion-aware forecaster (model types ours-motion / prednet-motion,
+/// predictor/model/motion_net.cpp): a U-Net over the observed grids brought into the
+/// last observed ego frame, whose heads give a per-cell velocity (the flow that warps
+/// the last eOGM forward) and a per-step completion of the warped masses; the forecast
+/// is carried into each future ego frame by the ego motion extrapolated from the
+/// observed poses. The switches exist for the ablations of docs/RESULTS.md.
+struct MotionNetConfig {
+  std::vector<int> channels = {16, 32, 64, 64};  ///< U-Net widths at full, 1/2, 1/4, ... resolution [-]
+  float max_flow = 3.0f;                         ///< bound of the per-cell velocity [cells/frame]
+  bool ego_motion = true;                        ///< align the observed grids and carry the forecast by the ego motion
+  bool flow = true;             ///< the flow head (false: the last eOGM is only completed, never moved)
+  std::string loss = "brier";   ///< "brier": (p(O) error)^2 + 0.5 (mass errors)^2; "l1": 0.5 MAE of the masses
+  float dynamic_weight = 4.0f;  ///< cells of the future dynamic mask weigh 1 + this in the loss [-]
+};
+
 struct ModelConfig {
   int frames = 20;          ///< sequence length [frames]
   int extrap_start = 5;     ///< observed frames; from this step on the input is the previous prediction
@@ -69,6 +85,7 @@ struct ModelConfig {
   PredNetConfig dynamic_prong{{2, 16}, {2, 16}, {3}, {3, 3}, {3, 3}, {1, 0}};                     ///< Double-Prong
   float dynamic_loss_weight = 10.0f;   ///< Double-Prong loss = static + this x dynamic [-]
   std::string label_variant = "full";  ///< "full" | "4-label" | "6-label" | "binary" (core/labels.hpp)
+  MotionNetConfig motion;              ///< ours-motion and prednet-motion
   TrainConfig train;
 
   int predicted() const { return frames - extrap_start; }

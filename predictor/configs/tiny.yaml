@@ -19,3 +19,5 @@ train:
   seed: 1
   stage1: {epochs: 2, samples_per_epoch: 8, lr: 1.0e-3, lr_late: 1.0e-4, lr_late_epoch: 1}
   stage2: {epochs: 1, samples_per_epoch: 4, lr: 1.0e-4, lr_late: 1.0e-5, lr_late_epoch: 1}
+motion:
+  channels: [8, 16, 16]

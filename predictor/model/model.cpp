@@ -17,6 +17,7 @@
 
 #include "core/error.hpp"
 #include "core/labels.hpp"
+#include "predictor/model/motion_net.hpp"
 
 namespace ogm::model {
 
@@ -30,6 +31,10 @@ std::string modelTypeName(ModelType t) {
       return "ours";
     case ModelType::kDoubleProng:
       return "double-prong";
+    case ModelType::kOursMotion:
+      return "ours-motion";
+    case ModelType::kPrednetMotion:
+      return "prednet-motion";
   }
   return "?";
 }
@@ -39,7 +44,10 @@ ModelType modelTypeFromName(const std::string& n) {
   if (n == "prednet") return ModelType::kPrednet;
   if (n == "ours") return ModelType::kOurs;
   if (n == "double-prong") return ModelType::kDoubleProng;
-  throw core::Error("unknown model type '" + n + "' (expected ours, semantic, prednet or double-prong)");
+  if (n == "ours-motion") return ModelType::kOursMotion;
+  if (n == "prednet-motion") return ModelType::kPrednetMotion;
+  throw core::Error("unknown model type '" + n +
+                    "' (expected ours, semantic, prednet, double-prong, ours-motion or prednet-motion)");
 }
 
 namespace {
@@ -243,6 +251,7 @@ struct Model::Impl {
   torch::Device device{torch::kCPU};
   std::shared_ptr<torch::nn::Module> root = std::make_shared<torch::nn::Module>("Model");
   PredNet semantic{nullptr}, occupancy{nullptr}, stat{nullptr}, dyn{nullptr};
+  MotionNet motion{nullptr};
   // Adam (Kingma & Ba; PyTorch's formulation), kept here so its state is plain tensors.
   std::vector<std::pair<std::string, Tensor>> trainable;
   std::map<std::string, Tensor> m1, m2;
@@ -332,6 +341,19 @@ struct Model::Impl {
 
   int extrapFor(Stage s) const { return s == Stage::kRecursive ? cfg.extrap_start : -1; }
 
+  /// The motion models' forecast of frames extrap_start .. frames-1 from the observed ones.
+  Tensor motionForecast(const Batch& b) {
+    const int e = cfg.extrap_start;
+    if (b.ego_pose.size() != static_cast<std::size_t>(b.n) * b.frames * 3)
+      throw core::Error("Model: the motion models need ego_pose [n, frames, 3]; batch has " +
+                        std::to_string(b.ego_pose.size()) + " values");
+    const Tensor poses =
+        torch::from_blob(const_cast<double*>(b.ego_pose.data()), {b.n, b.frames, 3}, torch::kFloat64).narrow(1, 0, e);
+    Tensor oh;
+    if (type == ModelType::kOursMotion) oh = onehot(b, e).select(1, e - 1);
+    return motion->forward(eogm(b, e), oh, poses, b.resolution);
+  }
+
   Tensor lossOf(const Batch& b, Stage s) {
     const int T = cfg.frames;
     const int ex = extrapFor(s);
@@ -352,6 +374,14 @@ struct Model::Impl {
           sem = semantic->forward(onehot(b, T), {}, T, ex, false).pred;
         }
         return occLoss(occupancy->forward(x, sem, T, ex, s == Stage::kNextFrame), x, s);
+      }
+      case ModelType::kOursMotion:
+      case ModelType::kPrednetMotion: {
+        // one loss for both stages: the forecast of the predicted frames (no error mode)
+        const int e = cfg.extrap_start;
+        const Tensor x = eogm(b, T);
+        const Tensor f = motionForecast(b);
+        return motion->loss(f, x.narrow(1, e, T - e), mask(b, T).narrow(1, e, T - e).squeeze(2));
       }
       case ModelType::kDoubleProng: {
         const Tensor x = eogm(b, T), m = mask(b, T);
@@ -380,13 +410,16 @@ Model::Model(ModelType type, const core::ModelConfig& cfg, int num_classes, cons
   }
   torch::manual_seed(cfg.train.seed);
   const bool sem = type == ModelType::kSemantic || type == ModelType::kOurs;
-  if (sem && num_classes < 2)
+  if ((sem || type == ModelType::kOursMotion) && num_classes < 2)
     throw core::Error("Model: the semantic module needs >= 2 classes, got " + std::to_string(num_classes));
   m.cfg.semantic = withInput(cfg.semantic, sem ? num_classes : cfg.semantic.stack_sizes[0]);
   if (sem) m.semantic = m.root->register_module("semantic", PredNet(PredNetSpec{m.cfg.semantic, 0, true}));
   if (type == ModelType::kPrednet || type == ModelType::kOurs)
     m.occupancy = m.root->register_module(
         "occupancy", PredNet(PredNetSpec{cfg.occupancy, type == ModelType::kOurs ? num_classes : 0, false}));
+  if (type == ModelType::kOursMotion || type == ModelType::kPrednetMotion)
+    m.motion = m.root->register_module("motion", MotionNet(cfg.motion, type == ModelType::kOursMotion ? num_classes : 0,
+                                                           cfg.extrap_start, cfg.predicted()));
   if (type == ModelType::kDoubleProng) {
     m.stat = m.root->register_module("static", PredNet(PredNetSpec{cfg.static_prong, 0, false}));
     m.dyn = m.root->register_module("dynamic", PredNet(PredNetSpec{cfg.dynamic_prong, 0, false}));
@@ -407,8 +440,14 @@ Model& Model::operator=(Model&&) noexcept = default;
 
 ModelType Model::type() const { return impl_->type; }
 int Model::numClasses() const { return hasSemantics() ? impl_->K : 0; }
+bool Model::forecastsSemantics() const {
+  return impl_->type == ModelType::kSemantic || impl_->type == ModelType::kOurs;
+}
+bool Model::isMotion() const {
+  return impl_->type == ModelType::kOursMotion || impl_->type == ModelType::kPrednetMotion;
+}
 const core::ModelConfig& Model::config() const { return impl_->cfg; }
-bool Model::hasSemantics() const { return impl_->type == ModelType::kSemantic || impl_->type == ModelType::kOurs; }
+bool Model::hasSemantics() const { return forecastsSemantics() || impl_->type == ModelType::kOursMotion; }
 bool Model::hasOccupancy() const { return impl_->type != ModelType::kSemantic; }
 bool Model::needsMask() const { return impl_->type == ModelType::kDoubleProng; }
 
@@ -422,6 +461,13 @@ void Model::checkGrid(int rows, int cols) const {
                         std::to_string(L) +
                         "-layer PredNet: each side must be divisible by 2^(layers-1) = " + std::to_string(f));
   }
+  if (impl_->motion) {
+    const int f = impl_->motion->sideMultiple();
+    if (rows % f != 0 || cols % f != 0)
+      throw core::Error("grid " + std::to_string(rows) + "x" + std::to_string(cols) + " cannot be pooled by the " +
+                        std::to_string(impl_->cfg.motion.channels.size()) +
+                        "-level motion U-Net: each side must be divisible by " + std::to_string(f));
+  }
 }
 
 double Model::trainStep(const Batch& b, Stage s) {
@@ -433,6 +479,15 @@ double Model::trainStep(const Batch& b, Stage s) {
   if (!std::isfinite(v)) throw core::Error("training loss is not finite (" + std::to_string(v) + "); stopping");
   loss.backward();
   torch::NoGradGuard ng;
+  if (m.cfg.train.grad_clip > 0) {  // global-norm clipping (Pascanu et al. 2013)
+    double sq = 0;
+    for (auto& [n, p] : m.trainable)
+      if (p.grad().defined()) sq += p.grad().square().sum().item<double>();
+    const double norm = std::sqrt(sq), clip = m.cfg.train.grad_clip;
+    if (norm > clip)
+      for (auto& [n, p] : m.trainable)
+        if (p.grad().defined()) p.mutable_grad().mul_(clip / (norm + 1e-12));
+  }
   ++m.step;
   const double bc1 = 1 - std::pow(Impl::kBeta1, static_cast<double>(m.step));
   const double bc2 = 1 - std::pow(Impl::kBeta2, static_cast<double>(m.step));
@@ -488,7 +543,7 @@ Forecast Model::predict(const Batch& b, SemanticInput semantic_input) {
   out.frames = P;
   out.rows = b.rows;
   out.cols = b.cols;
-  out.classes = numClasses();
+  out.classes = forecastsSemantics() ? numClasses() : 0;
   auto toVec = [](const Tensor& t) {
     const Tensor c = t.to(torch::kCPU).contiguous();
     return std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
@@ -513,14 +568,16 @@ Forecast Model::predict(const Batch& b, SemanticInput semantic_input) {
         std::copy(l.begin(), l.end(), held.smgm.begin() + static_cast<std::ptrdiff_t>((s * T + t) * cells));
       }
     sem = m.onehot(held, T);
-  } else if (hasSemantics()) {
+  } else if (forecastsSemantics()) {
     sem = m.semantic->forward(m.onehot(b, e), {}, T, e, false).pred;
   }
   if (sem.defined()) out.smgm = toVec(sem.narrow(1, e, P));
   auto pad = [&](const Tensor& x) {  // frames >= e are never read (extrapolation); shape only
     return torch::cat({x, torch::zeros({x.size(0), T - e, x.size(2), x.size(3), x.size(4)}, x.options())}, 1);
   };
-  if (m.type == ModelType::kPrednet || m.type == ModelType::kOurs) {
+  if (isMotion()) {
+    out.eogm = toVec(m.motionForecast(b));
+  } else if (m.type == ModelType::kPrednet || m.type == ModelType::kOurs) {
     const Tensor x = pad(m.eogm(b, e));
     out.eogm = toVec(m.occupancy->forward(x, sem, T, e, false).pred.narrow(1, e, P));
   } else if (m.type == ModelType::kDoubleProng) {
@@ -673,6 +730,7 @@ double Model::inferenceFlops(int rows, int cols) const {
   double f = 0;
   for (const PredNet* p : {&impl_->semantic, &impl_->occupancy, &impl_->stat, &impl_->dyn})
     if (*p) f += (*p)->flops(rows, cols, impl_->cfg.frames);
+  if (impl_->motion) f += impl_->motion->flops(rows, cols);
   return f;
 }
 

@@ -7,6 +7,10 @@
 //   prednet       a PredNet on eOGMs alone (Itkina et al.)
 //   double-prong  static and dynamic PredNets on mask-split eOGMs, fused with
 //                 Dempster's rule (Toyungyernsub et al. 2021)
+// and, beside the paper's models, the motion-aware forecaster (motion_net.hpp):
+//   ours-motion     ego-motion compensation, a flow head and a completion head over the
+//                   observed eOGMs, steered by the last observed SMGM
+//   prednet-motion  the same architecture without semantic input
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -17,8 +21,8 @@
 
 namespace ogm::model {
 
-enum class ModelType { kSemantic, kPrednet, kOurs, kDoubleProng };
-/// "semantic" | "prednet" | "ours" | "double-prong".
+enum class ModelType { kSemantic, kPrednet, kOurs, kDoubleProng, kOursMotion, kPrednetMotion };
+/// "semantic" | "prednet" | "ours" | "double-prong" | "ours-motion" | "prednet-motion".
 std::string modelTypeName(ModelType t);
 /// Inverse of modelTypeName; throws core::Error naming the value otherwise.
 ModelType modelTypeFromName(const std::string& name);
@@ -46,7 +50,9 @@ struct Batch {
   int n = 0, frames = 0, rows = 0, cols = 0;
   std::vector<float> eogm;         ///< [n, frames, 2, rows, cols]: m(O), m(E)
   std::vector<std::uint8_t> smgm;  ///< [n, frames, rows, cols]: class ids of the model's variant (< numClasses())
-  std::vector<std::uint8_t> mask;  ///< [n, frames, rows, cols]: dynamic mask (Double-Prong only)
+  std::vector<std::uint8_t> mask;  ///< [n, frames, rows, cols]: dynamic mask (Double-Prong; the motion models' loss)
+  std::vector<double> ego_pose;    ///< [n, frames, 3]: world x, y, yaw (motion models; only observed frames are read)
+  double resolution = 0;           ///< grid resolution [m/cell] (motion models)
 };
 
 /// Predicted frames extrap_start .. frames-1 (P = frames - extrap_start of them).
@@ -69,9 +75,11 @@ class Model {
   ModelType type() const;
   int numClasses() const;
   const core::ModelConfig& config() const;
-  bool hasSemantics() const;  ///< semantic, ours
-  bool hasOccupancy() const;  ///< all but semantic
-  bool needsMask() const;     ///< double-prong
+  bool hasSemantics() const;        ///< takes SMGMs: semantic, ours, ours-motion
+  bool forecastsSemantics() const;  ///< has a semantic module whose forecast Forecast::smgm holds: semantic, ours
+  bool hasOccupancy() const;        ///< all but semantic
+  bool needsMask() const;           ///< double-prong (an input); the motion models need it to train only
+  bool isMotion() const;            ///< ours-motion, prednet-motion (need ego_pose and the resolution)
 
   /// Throws core::Error when a rows x cols grid cannot be pooled by every PredNet of
   /// the model (each side divisible by 2^(layers-1)).

@@ -91,9 +91,19 @@ void checkCompatible(const Model& m, const CheckpointMeta& meta, const io::Datas
   m.checkGrid(a.grid.rows, a.grid.cols);
 }
 
+unsigned datasetFields(const Model& m, bool training) {
+  unsigned f = 0;
+  if (m.hasOccupancy()) f |= io::kFieldEogm;
+  if (m.hasSemantics()) f |= io::kFieldSmgm;
+  if (m.needsMask() || (training && m.isMotion())) f |= io::kFieldDynamicMask;
+  if (m.isMotion()) f |= io::kFieldEgoPose;
+  return f;
+}
+
 Batch toModelBatch(io::SampleBatch&& s, const Model& m, const std::string& split, const std::vector<std::size_t>& idx,
-                   const std::string& data) {
+                   const std::string& data, double resolution) {
   Batch b;
+  b.resolution = resolution;
   b.n = static_cast<int>(s.count);
   b.frames = s.frames;
   b.rows = s.rows;
@@ -129,10 +139,19 @@ Batch toModelBatch(io::SampleBatch&& s, const Model& m, const std::string& split
     }
     b.smgm = std::move(s.smgm);
   }
-  if (m.needsMask()) {
+  if (m.needsMask() || (m.isMotion() && !s.dynamic_mask.empty())) {
     if (s.dynamic_mask.size() != s.count * per)
       throw core::Error(data + ": split '" + split + "' dynamic_mask has the wrong size");
     b.mask = std::move(s.dynamic_mask);
+  }
+  if (m.isMotion()) {
+    if (s.ego_pose.size() != s.count * static_cast<std::size_t>(s.frames) * 3)
+      throw core::Error(data + ": split '" + split + "' ego_pose has the wrong size (expected [N, frames, 3])");
+    for (std::size_t i = 0; i < s.ego_pose.size(); ++i)
+      if (!std::isfinite(s.ego_pose[i]))
+        throw core::Error(where(i / (static_cast<std::size_t>(s.frames) * 3)) + " frame " +
+                          std::to_string((i / 3) % static_cast<std::size_t>(s.frames)) + " has a non-finite ego pose");
+    b.ego_pose = std::move(s.ego_pose);
   }
   return b;
 }

@@ -49,11 +49,16 @@ void checkCompatible(const Model& m, const CheckpointMeta& meta, const io::Datas
 /// Number of SMGM classes a dataset's label map declares (12 for ogmsim datasets).
 int datasetClassCount(const io::DatasetAttributes& attrs);
 
+/// The dataset fields (io::Field bits) `m` reads to predict, or to train when `training`
+/// (the motion models' loss also reads the dynamic mask).
+unsigned datasetFields(const Model& m, bool training);
+
 /// Rows of a dataset batch as a model::Batch for `m`: SMGM ids remapped into the
-/// label variant, the mask kept for Double-Prong. Throws core::Error naming the split
-/// and sample index (`first_index` + row) for NaN/inf masses, a wrong channel count,
-/// or SMGM ids >= the dataset's class count.
+/// label variant, the mask kept for Double-Prong and the motion models, the ego poses
+/// and `resolution` [m/cell] for the motion models. Throws core::Error naming the split
+/// and sample index (`first_index` + row) for NaN/inf masses or poses, a wrong channel
+/// count, or SMGM ids >= the dataset's class count.
 Batch toModelBatch(io::SampleBatch&& b, const Model& m, const std::string& split,
-                   const std::vector<std::size_t>& indices, const std::string& data_name);
+                   const std::vector<std::size_t>& indices, const std::string& data_name, double resolution);
 
 }  // namespace ogm::model

@@ -36,7 +36,7 @@ PredictResult predictSplit(const PredictOptions& o) {
   info.checkpoint_hash = io::sha256File(o.model);
   info.model_type = modelTypeName(m.type());
   info.label_variant = m.config().label_variant;
-  info.num_classes = m.numClasses();
+  info.num_classes = m.forecastsSemantics() ? m.numClasses() : 0;
   info.observed_frames = m.config().extrap_start;
   info.predicted_frames = m.config().predicted();
   info.grid = reader.attributes().grid;
@@ -45,13 +45,12 @@ PredictResult predictSplit(const PredictOptions& o) {
   info.provenance_json = prov.dump();
   io::PredictionWriter w(o.out, info);
 
-  unsigned fields = io::kFieldEogm;
-  if (m.hasSemantics()) fields |= io::kFieldSmgm;
-  if (m.needsMask()) fields |= io::kFieldDynamicMask;
+  const unsigned fields = datasetFields(m, false);
+  const double res = reader.attributes().grid.resolution;
   PredictResult r;
   double total_ms = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    Batch b = toModelBatch(reader.read(split, i, 1, fields), m, o.split, {i}, data_name);
+    Batch b = toModelBatch(reader.read(split, i, 1, fields), m, o.split, {i}, data_name, res);
     const auto t0 = std::chrono::steady_clock::now();
     const Forecast f = m.predict(b, sem_in);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -137,19 +137,18 @@ std::vector<std::size_t> drawEpoch(std::mt19937_64& rng, std::size_t n, std::siz
   return idx;
 }
 
-unsigned fieldsFor(const Model& m) {
-  unsigned f = 0;
-  if (m.hasOccupancy()) f |= io::kFieldEogm;
-  if (m.hasSemantics()) f |= io::kFieldSmgm;
-  if (m.needsMask()) f |= io::kFieldDynamicMask;
-  return f;
-}
-
 /// The sections of a model configuration that `type` trains with: --resume compares
 /// these only, so a change to another module's section of the same file (e.g. the
 /// semantic stack sizes while PredNet trains) does not block resuming.
 nlohmann::json trainedPart(nlohmann::json cfg, ModelType type) {
+  if (type != ModelType::kOursMotion && type != ModelType::kPrednetMotion) cfg.erase("motion");
   switch (type) {
+    case ModelType::kOursMotion:
+    case ModelType::kPrednetMotion:
+      cfg.erase("occupancy");
+      cfg.erase("semantic");
+      cfg.erase("double_prong");
+      break;
     case ModelType::kSemantic:
       cfg.erase("occupancy");
       cfg.erase("double_prong");
@@ -219,7 +218,8 @@ bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::stri
                                 ? n_val_all
                                 : std::min<std::size_t>(n_val_all, static_cast<std::size_t>(cfg.train.val_samples));
   const auto B = static_cast<std::size_t>(cfg.train.batch_size);
-  const unsigned fields = fieldsFor(model);
+  const unsigned fields = datasetFields(model, true);
+  const double res = ctx.reader.attributes().grid.resolution;
 
   // Validation batches, read once.
   std::vector<Batch> val;
@@ -227,7 +227,7 @@ bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::stri
     const std::size_t c = std::min(B, n_val - i);
     std::vector<std::size_t> idx(c);
     std::iota(idx.begin(), idx.end(), i);
-    val.push_back(toModelBatch(ctx.reader.read(io::Split::kVal, i, c, fields), model, "val", idx, data_name));
+    val.push_back(toModelBatch(ctx.reader.read(io::Split::kVal, i, c, fields), model, "val", idx, data_name, res));
   }
 
   auto saveLast = [&](const nlohmann::json& training) {
@@ -275,7 +275,7 @@ bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::stri
     for (std::size_t i = 0; i < idx.size(); i += B) {
       std::vector<std::size_t> bi(idx.begin() + static_cast<std::ptrdiff_t>(i),
                                   idx.begin() + static_cast<std::ptrdiff_t>(std::min(idx.size(), i + B)));
-      Batch b = toModelBatch(ctx.reader.readIndices(io::Split::kTrain, bi, fields), model, "train", bi, data_name);
+      Batch b = toModelBatch(ctx.reader.readIndices(io::Split::kTrain, bi, fields), model, "train", bi, data_name, res);
       loss_sum += model.trainStep(b, stage) * static_cast<double>(bi.size());
       done += bi.size();
       if (o.progress) {

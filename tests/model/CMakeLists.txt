@@ -18,10 +18,11 @@ ogm_warnings(make_tiny_dataset)
 #   fixtures/tiny_model/ours.h5           ours (+ ours.semantic.h5, its semantic module)
 #   fixtures/tiny_model/prednet.h5        PredNet baseline
 #   fixtures/tiny_model/double-prong.h5   Double-Prong baseline
+#   fixtures/tiny_model/ours-motion.h5    the motion-aware model (tiny.yaml motion section)
 set(OGM_TINY_MODEL_DIR ${PROJECT_BINARY_DIR}/fixtures/tiny_model)
 add_test(NAME tiny_model_data COMMAND make_tiny_dataset ${OGM_TINY_MODEL_DIR}/data.h5 32 24 6 6)
 set_tests_properties(tiny_model_data PROPERTIES FIXTURES_SETUP tiny_model_data LABELS e2e)
-foreach(m ours prednet double-prong)
+foreach(m ours prednet double-prong ours-motion)
   add_test(NAME tiny_model_train_${m}
            COMMAND ogmsim --quiet train --data ${OGM_TINY_MODEL_DIR}/data.h5 --model ${m}
                    --config ${PROJECT_SOURCE_DIR}/predictor/configs/tiny.yaml --out ${OGM_TINY_MODEL_DIR}/${m}.h5

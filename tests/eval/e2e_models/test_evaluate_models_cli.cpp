@@ -32,15 +32,18 @@ TEST(EvaluateCli, TinyModelsEndToEnd) {
   fs::remove_all(out);
   auto r = run("--quiet evaluate --data " + (dir / "data.h5").string() + " --model " + (dir / "ours.h5").string() +
                " --model " + (dir / "prednet.h5").string() + " --model " + (dir / "double-prong.h5").string() +
-               " --threads 1 --qualitative 1 --out " + out.string());
+               " --model " + (dir / "ours-motion.h5").string() + " --threads 1 --qualitative 1 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out;
   std::ifstream f(out / "metrics.json");
   const auto j = nlohmann::json::parse(f);
-  for (const char* m : {"ours", "prednet", "double-prong", "persistence", "constant_velocity"}) {
+  for (const char* m : {"ours", "prednet", "double-prong", "ours-motion", "persistence", "constant_velocity",
+                        "ego_motion_persistence", "oracle_motion"}) {
     ASSERT_TRUE(j["models"].contains(m)) << m;
     EXPECT_EQ(j["models"][m]["is"]["per_step"].size(), 15u) << m;
   }
   EXPECT_EQ(j["models"]["ours"]["kind"], "model");
+  EXPECT_EQ(j["models"]["oracle_motion"]["kind"], "oracle");
+  EXPECT_FALSE(j["models"]["ours-motion"].contains("semantic_forecast"));
   EXPECT_GT(j["models"]["ours"]["latency_ms"].get<double>(), 0.0);
   // ours forecasts SMGMs too: its semantic module is scored against semantic persistence
   const auto& sf = j["models"]["ours"]["semantic_forecast"];

@@ -33,12 +33,13 @@ using ogm_test::slurp;
 }  // namespace
 
 TEST(TrainPredictCli, FixtureModelsExist) {
-  for (const char* f : {"data.h5", "ours.h5", "ours.semantic.h5", "prednet.h5", "double-prong.h5", "ours.log.json"})
+  for (const char* f :
+       {"data.h5", "ours.h5", "ours.semantic.h5", "prednet.h5", "double-prong.h5", "ours.log.json", "ours-motion.h5"})
     EXPECT_TRUE(fs::exists(kDir / f)) << f;
 }
 
 TEST(TrainPredictCli, PredictWritesTheLayout) {
-  for (const char* m : {"ours", "prednet", "double-prong"}) {
+  for (const char* m : {"ours", "prednet", "double-prong", "ours-motion"}) {
     const fs::path out = tmp(std::string("pred_") + m + ".h5");
     const auto r = run("--quiet predict --model " + (kDir / (std::string(m) + ".h5")).string() + " --data " +
                        (kDir / "data.h5").string() + " --out " + out.string() + " --threads 1");
