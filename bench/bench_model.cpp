@@ -160,6 +160,42 @@ BENCHMARK_CAPTURE(BM_Infer, motion_prednet, "motion", model::ModelType::kPrednet
     ->MeasureProcessCPUTime()
     ->MinTime(1.0);
 
+// Where ours-motion's time goes: the same model with one part changed (same run, ratios in
+// docs/PERFORMANCE.md): channels-last off, the flow head off, the ego-motion step off.
+void BM_InferMotionVariant(benchmark::State& st, bool channels_last, bool flow, bool ego) {
+  model::setThreads(static_cast<int>(st.range(0)));
+  auto cfg = config("motion");
+  cfg.motion.channels_last = channels_last;
+  cfg.motion.flow = flow;
+  cfg.motion.ego_motion = ego;
+  model::Model m(model::ModelType::kOursMotion, cfg, 12);
+  const auto b = randomBatch(1, 5);
+  m.predict(b);
+  for (auto _ : st) benchmark::DoNotOptimize(m.predict(b));
+  st.counters["GFLOP"] = m.inferenceFlops(kSize, kSize) / 1e9;
+}
+BENCHMARK_CAPTURE(BM_InferMotionVariant, nchw, false, true, true)
+    ->ArgName("threads")
+    ->Arg(kThreads)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_InferMotionVariant, no_flow, true, false, true)
+    ->ArgName("threads")
+    ->Arg(kThreads)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_InferMotionVariant, no_ego, true, true, false)
+    ->ArgName("threads")
+    ->Arg(kThreads)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->MinTime(1.0);
+
 void BM_Train(benchmark::State& st, const std::string& cfg_name, model::ModelType type, model::Stage stage) {
   model::setThreads(static_cast<int>(st.range(0)));
   const auto cfg = config(cfg_name);

@@ -78,13 +78,15 @@ void checkPredNet(const core::PredNetConfig& p, const std::string& w) {
 
 void readMotion(const std::filesystem::path& file, const YAML::Node& n, core::MotionNetConfig& m) {
   if (!n.IsDefined() || n.IsNull()) return;
-  checkKeys(file, n, "motion", {"channels", "max_flow", "ego_motion", "flow", "loss", "dynamic_weight"});
+  checkKeys(file, n, "motion",
+            {"channels", "max_flow", "ego_motion", "flow", "loss", "dynamic_weight", "channels_last"});
   read(file, n, "channels", m.channels);
   read(file, n, "max_flow", m.max_flow);
   read(file, n, "ego_motion", m.ego_motion);
   read(file, n, "flow", m.flow);
   read(file, n, "loss", m.loss);
   read(file, n, "dynamic_weight", m.dynamic_weight);
+  read(file, n, "channels_last", m.channels_last);
 }
 
 void checkMotion(const core::MotionNetConfig& m, const std::string& w) {
@@ -100,6 +102,7 @@ void checkMotion(const core::MotionNetConfig& m, const std::string& w) {
     throw core::Error(w + ": motion.dynamic_weight must be in [0, 1000], got " + std::to_string(m.dynamic_weight));
 }
 
+// channels_last is a performance setting (the same function): not part of the recorded config
 nlohmann::json toJson(const core::MotionNetConfig& m) {
   return {{"channels", m.channels}, {"max_flow", m.max_flow}, {"ego_motion", m.ego_motion},
           {"flow", m.flow},         {"loss", m.loss},         {"dynamic_weight", m.dynamic_weight}};
@@ -159,6 +162,7 @@ core::MotionNetConfig motionFromJson(const nlohmann::json& j) {
   get(j, "flow", m.flow);
   get(j, "loss", m.loss);
   get(j, "dynamic_weight", m.dynamic_weight);
+  if (j.contains("channels_last")) get(j, "channels_last", m.channels_last);
   return m;
 }
 core::TrainStageConfig stageFromJson(const nlohmann::json& j) {

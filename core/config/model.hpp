@@ -74,6 +74,9 @@ struct MotionNetConfig {
   bool flow = true;             ///< the flow head (false: the last eOGM is only completed, never moved)
   std::string loss = "brier";   ///< "brier": (p(O) error)^2 + 0.5 (mass errors)^2; "l1": 0.5 MAE of the masses
   float dynamic_weight = 4.0f;  ///< cells of the future dynamic mask weigh 1 + this in the loss [-]
+  /// Run the U-Net in channels-last memory layout (oneDNN's fast path for few channels);
+  /// the same function, a performance setting only, not recorded in checkpoints.
+  bool channels_last = true;
 };
 
 struct ModelConfig {

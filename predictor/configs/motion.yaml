@@ -18,5 +18,5 @@ train:
   seed: 1
   grad_clip: 1.0
   # one stage: the forecast itself is the loss (no error mode, no recursion)
-  stage1: {epochs: 6, samples_per_epoch: 1000, lr: 1.0e-3, lr_late: 2.0e-4, lr_late_epoch: 4}
+  stage1: {epochs: 5, samples_per_epoch: 1000, lr: 1.0e-3, lr_late: 2.0e-4, lr_late_epoch: 4}
   stage2: {epochs: 0, samples_per_epoch: 1}

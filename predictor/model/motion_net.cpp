@@ -105,6 +105,11 @@ MotionNetImpl::MotionNetImpl(const core::MotionNetConfig& c, int K, int obs, int
   // Zero heads: the untrained model is its non-learned prior (header comment).
   comp_out->weight.zero_();
   if (flow_out) flow_out->weight.zero_();
+  // channels-last weights, so oneDNN takes its fast path without reordering per call
+  // (loadParameters copies into them and keeps the layout; saving reads them contiguous)
+  if (cfg.channels_last)
+    for (auto& p : parameters())
+      if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
 }
 
 Tensor MotionNetImpl::forward(const Tensor& eogm, const Tensor& onehot, const Tensor& poses, double res) {
@@ -129,6 +134,10 @@ Tensor MotionNetImpl::forward(const Tensor& eogm, const Tensor& onehot, const Te
   std::vector<Tensor> skips, sem;
   Tensor x = torch::cat(inputs, 1);
   Tensor s = classes > 0 ? onehot : Tensor();
+  if (cfg.channels_last) {
+    x = x.contiguous(at::MemoryFormat::ChannelsLast);
+    if (s.defined()) s = s.contiguous(at::MemoryFormat::ChannelsLast);
+  }
   for (int l = 0; l < L; ++l) {
     const auto ul = static_cast<std::size_t>(l);
     if (l > 0) {
@@ -148,14 +157,14 @@ Tensor MotionNetImpl::forward(const Tensor& eogm, const Tensor& onehot, const Te
     if (sem[ul].defined()) in.push_back(sem[ul]);
     x = torch::relu(dec_b[ul]->forward(torch::relu(dec_a[ul]->forward(torch::cat(in, 1)))));
   }
-  const Tensor h = classes > 0 ? torch::cat({x, onehot}, 1) : x;
+  const Tensor h = classes > 0 ? torch::cat({x, sem[0]}, 1) : x;
   // 3./4. Heads: velocity [cells/frame] and per-step completion logits.
   Tensor vn;  // velocity in normalised grid units per frame, [B, 2, H, W] (u = column, v = row)
   if (cfg.flow) {
-    const Tensor v = cfg.max_flow * torch::tanh(flow_out->forward(torch::relu(flow_hidden->forward(h))));
+    const Tensor v = cfg.max_flow * torch::tanh(flow_out->forward(torch::relu(flow_hidden->forward(h)))).contiguous();
     vn = v * torch::tensor({2.0f / static_cast<float>(W), 2.0f / static_cast<float>(H)}, opts).view({1, 2, 1, 1});
   }
-  const Tensor delta = comp_out->forward(h).view({B, predicted, 3, H, W});
+  const Tensor delta = comp_out->forward(h).contiguous().view({B, predicted, 3, H, W});
   const Tensor last = eogm.select(1, T - 1);
   const Tensor last3 = torch::cat({last, (1 - last.sum(1, true)).clamp_min(0)}, 1);
   const Tensor identity =

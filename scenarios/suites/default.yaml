@@ -7,11 +7,11 @@
 name: default
 description: Bundled scenarios through the whole pipeline; pipeline, predictor, golden and determinism checks
 models:
-  # The results run's ours (assets/models/ours.h5, docs/MODELS.md: cpu.yaml, 10,000 +
-  # 2,500 sequence passes per module, semantic then occupancy, on the noisy SMGMs), the
-  # third shipped checkpoint. OGM_REGRESSION_MODELS points the suite at another folder
-  # holding an ours.h5 (CTest and scripts/demo set it; docs/REGRESSION.md).
-  ours: ${OGM_REGRESSION_MODELS:-../../assets/models}/ours.h5
+  # The motion-aware forecaster (assets/models/ours-motion.h5, docs/MODELS.md: motion.yaml,
+  # 5,000 sequence passes on the noisy SMGMs), the suite's model on the scenario cases and
+  # intersection_objects. OGM_REGRESSION_MODELS points the suite at another folder holding
+  # an ours-motion.h5 (CTest and scripts/demo set it; docs/REGRESSION.md).
+  ours_motion: ${OGM_REGRESSION_MODELS:-../../assets/models}/ours-motion.h5
   # The results run's PredNet (assets/models/prednet.h5, docs/MODELS.md: cpu.yaml, its
   # full budget of 10,000 + 2,500 sequence passes), the first shipped checkpoint.
   prednet: ../../assets/models/prednet.h5
@@ -26,7 +26,7 @@ cases:
   - name: intersection
     scenario: ../intersection.yaml
     sequences: 3
-    model: ours
+    model: ours_motion
     checks:
       - {type: metric, metric: mse, max: 0.08, max_ratio: 2.0}
       - {type: agent_count, class: all, min: 1.5, max: 15}
@@ -44,7 +44,7 @@ cases:
   - name: roundabout
     scenario: ../roundabout.yaml
     sequences: 3
-    model: ours
+    model: ours_motion
     checks:
       - {type: metric, metric: mse, max: 0.08, max_ratio: 1.6}
       - {type: agent_count, class: all, min: 0.2, max: 15}
@@ -87,7 +87,7 @@ cases:
   - name: urban_grid
     scenario: ../urban_grid.yaml
     sequences: 3
-    model: ours
+    model: ours_motion
     checks:
       - {type: metric, metric: mse, max: 0.12, max_ratio: 1.2}
       - {type: points, class: pedestrian, min: 0.00005}
@@ -122,7 +122,7 @@ cases:
     frames: 160
     stride: 10
     sequences: 15
-    model: ours
+    model: ours_motion
     checks:
       - {type: metric, metric: mse, max_ratio: 2.0}
       - {type: object_persistence, class: car, horizon: 0.1, min: 0.3, min_seen: 5}

@@ -1,7 +1,7 @@
 # Regression suites in CTest (docs/REGRESSION.md), included from tests/pipeline/CMakeLists.txt:
 #  - test_pipeline's runner tests call the real ogmsim binary;
-#  - the suite's model: the shipped assets/models/ours.h5 (docs/MODELS.md), or in a checkout
-#    without it fixture `regression_model` (scripts/regression-model trains a stand-in once
+#  - the suite's model: the shipped assets/models/ours-motion.h5 (docs/MODELS.md), or in a
+#    checkout without it fixture `regression_model` (scripts/regression-model trains a stand-in once
 #    per ctest run);
 #  - every case of scenarios/suites/default.yaml is one test, label `regression`;
 #  - the planted-fault test (label `regression`): each fault on its case must fail it.
@@ -12,7 +12,7 @@ set(OGM_SUITE ${PROJECT_SOURCE_DIR}/scenarios/suites/default.yaml)
 set(OGM_REGRESSION_DIR ${PROJECT_BINARY_DIR}/regression)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${OGM_SUITE})
 
-if(EXISTS ${PROJECT_SOURCE_DIR}/assets/models/ours.h5)
+if(EXISTS ${PROJECT_SOURCE_DIR}/assets/models/ours-motion.h5)
   set(OGM_MODELS_DIR ${PROJECT_SOURCE_DIR}/assets/models)
 else()
   set(OGM_MODELS_DIR ${OGM_REGRESSION_DIR}/models)

@@ -19,8 +19,8 @@ network:
   traffic_lights: true
 demand:
   flows:
-    - {class: car, rate: 2400, origins: fringe, destinations: fringe}
-    - {class: car, rate: 900}
+    - {class: car, rate: 2400}
+    - {class: delivery, rate: 120}
     - {class: truck, rate: 120}
     - {class: bicycle, rate: 240}
     - {class: pedestrian, rate: 1800}
