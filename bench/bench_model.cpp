@@ -20,6 +20,20 @@ namespace {
 constexpr int kThreads = 2;
 constexpr int kSize = 128;
 
+// Wall and process CPU time in ms, at least 1 s of iterations, at 2 threads (and 1).
+void twoThreads(benchmark::internal::Benchmark* b) {
+  b->ArgName("threads")
+      ->Arg(kThreads)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime()
+      ->MeasureProcessCPUTime()
+      ->MinTime(1.0);
+}
+void bothThreadCounts(benchmark::internal::Benchmark* b) {
+  twoThreads(b);
+  b->Arg(1);
+}
+
 core::ModelConfig config(const std::string& name) {
   return io::loadModelConfig(std::filesystem::path(OGM_SOURCE_DIR) / "predictor/configs" / (name + ".yaml"));
 }
@@ -93,72 +107,16 @@ void BM_Infer(benchmark::State& st, const std::string& cfg_name, model::ModelTyp
   st.counters["GFLOP"] = flops / 1e9;
   st.counters["GFLOPs"] = benchmark::Counter(flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK_CAPTURE(BM_Infer, cpu_prednet, "cpu", model::ModelType::kPrednet)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
-BENCHMARK_CAPTURE(BM_Infer, cpu_semantic, "cpu", model::ModelType::kSemantic)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
-BENCHMARK_CAPTURE(BM_Infer, cpu_ours, "cpu", model::ModelType::kOurs)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
-BENCHMARK_CAPTURE(BM_Infer, cpu_double_prong, "cpu", model::ModelType::kDoubleProng)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
-BENCHMARK_CAPTURE(BM_Infer, paper_prednet, "paper", model::ModelType::kPrednet)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
-BENCHMARK_CAPTURE(BM_Infer, paper_ours, "paper", model::ModelType::kOurs)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_Infer, cpu_prednet, "cpu", model::ModelType::kPrednet)->Apply(bothThreadCounts);
+BENCHMARK_CAPTURE(BM_Infer, cpu_semantic, "cpu", model::ModelType::kSemantic)->Apply(bothThreadCounts);
+BENCHMARK_CAPTURE(BM_Infer, cpu_ours, "cpu", model::ModelType::kOurs)->Apply(bothThreadCounts);
+BENCHMARK_CAPTURE(BM_Infer, cpu_double_prong, "cpu", model::ModelType::kDoubleProng)->Apply(bothThreadCounts);
+BENCHMARK_CAPTURE(BM_Infer, paper_prednet, "paper", model::ModelType::kPrednet)->Apply(bothThreadCounts);
+BENCHMARK_CAPTURE(BM_Infer, paper_ours, "paper", model::ModelType::kOurs)->Apply(bothThreadCounts);
 
 // The motion-aware models (motion.yaml): both modules of ours-motion are one U-Net pass.
-BENCHMARK_CAPTURE(BM_Infer, motion_ours, "motion", model::ModelType::kOursMotion)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
-BENCHMARK_CAPTURE(BM_Infer, motion_prednet, "motion", model::ModelType::kPrednetMotion)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_Infer, motion_ours, "motion", model::ModelType::kOursMotion)->Apply(bothThreadCounts);
+BENCHMARK_CAPTURE(BM_Infer, motion_prednet, "motion", model::ModelType::kPrednetMotion)->Apply(bothThreadCounts);
 
 // Where ours-motion's time goes: the same model with one part changed (same run, ratios in
 // docs/PERFORMANCE.md): channels-last off, the flow head off, the ego-motion step off.
@@ -174,27 +132,9 @@ void BM_InferMotionVariant(benchmark::State& st, bool channels_last, bool flow, 
   for (auto _ : st) benchmark::DoNotOptimize(m.predict(b));
   st.counters["GFLOP"] = m.inferenceFlops(kSize, kSize) / 1e9;
 }
-BENCHMARK_CAPTURE(BM_InferMotionVariant, nchw, false, true, true)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
-BENCHMARK_CAPTURE(BM_InferMotionVariant, no_flow, true, false, true)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
-BENCHMARK_CAPTURE(BM_InferMotionVariant, no_ego, true, true, false)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_InferMotionVariant, nchw, false, true, true)->Apply(twoThreads);
+BENCHMARK_CAPTURE(BM_InferMotionVariant, no_flow, true, false, true)->Apply(twoThreads);
+BENCHMARK_CAPTURE(BM_InferMotionVariant, no_ego, true, true, false)->Apply(twoThreads);
 
 void BM_Train(benchmark::State& st, const std::string& cfg_name, model::ModelType type, model::Stage stage) {
   model::setThreads(static_cast<int>(st.range(0)));
@@ -214,54 +154,18 @@ void BM_Train(benchmark::State& st, const std::string& cfg_name, model::ModelTyp
   st.counters["GFLOPs"] = benchmark::Counter(f / 1e9, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK_CAPTURE(BM_Train, cpu_prednet_stage1, "cpu", model::ModelType::kPrednet, model::Stage::kNextFrame)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+    ->Apply(bothThreadCounts);
 BENCHMARK_CAPTURE(BM_Train, cpu_prednet_stage2, "cpu", model::ModelType::kPrednet, model::Stage::kRecursive)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+    ->Apply(bothThreadCounts);
 BENCHMARK_CAPTURE(BM_Train, cpu_semantic_stage1, "cpu", model::ModelType::kSemantic, model::Stage::kNextFrame)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+    ->Apply(bothThreadCounts);
 BENCHMARK_CAPTURE(BM_Train, cpu_ours_stage1, "cpu", model::ModelType::kOurs, model::Stage::kNextFrame)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+    ->Apply(bothThreadCounts);
 BENCHMARK_CAPTURE(BM_Train, cpu_double_prong_stage1, "cpu", model::ModelType::kDoubleProng, model::Stage::kNextFrame)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+    ->Apply(bothThreadCounts);
 
 BENCHMARK_CAPTURE(BM_Train, motion_ours, "motion", model::ModelType::kOursMotion, model::Stage::kNextFrame)
-    ->ArgName("threads")
-    ->Arg(kThreads)
-    ->Arg(1)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->MinTime(1.0);
+    ->Apply(bothThreadCounts);
 
 }  // namespace
 

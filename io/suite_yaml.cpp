@@ -62,6 +62,17 @@ std::optional<double> readBound(const fs::path& file, const YAML::Node& m, const
   return v;
 }
 
+/// `ratio_to`: the non-learned reference of a predictor check's ratio bounds.
+void readRatioTo(const fs::path& file, const YAML::Node& n, CheckConfig& c) {
+  if (!read(file, n, "ratio_to", c.ratio_to)) return;
+  static const std::set<std::string> known = {"persistence", "constant_velocity", "ego_motion_persistence"};
+  if (!known.count(c.ratio_to))
+    throw core::Error(where(file, n["ratio_to"]) + ": unknown ratio_to '" + c.ratio_to + "' (known: " + join(known) +
+                      ")");
+  if (!c.min_ratio && !c.max_ratio)
+    throw core::Error(where(file, n["ratio_to"]) + ": ratio_to without min_ratio or max_ratio");
+}
+
 CheckConfig parseCheck(const fs::path& file, const fs::path& base, const YAML::Node& n) {
   if (!n.IsMap()) throw core::Error(where(file, n) + ": a check must be a mapping with a 'type'");
   CheckConfig c;
@@ -101,7 +112,7 @@ CheckConfig parseCheck(const fs::path& file, const fs::path& base, const YAML::N
   switch (c.type) {
     case CheckType::kMetric: {
       checkKeys(file, n, "metric check",
-                {"type", "name", "metric", "step", "model", "min", "max", "min_ratio", "max_ratio"});
+                {"type", "name", "metric", "step", "model", "min", "max", "min_ratio", "max_ratio", "ratio_to"});
       if (!read(file, n, "metric", c.metric)) throw core::Error(where(file, n) + ": metric check needs 'metric'");
       if (c.metric != "mse" && c.metric != "is" && c.metric != "dynamic_mse")
         throw core::Error(where(file, n["metric"]) + ": unknown metric '" + c.metric +
@@ -110,12 +121,14 @@ CheckConfig parseCheck(const fs::path& file, const fs::path& base, const YAML::N
       if (c.step < 0 || c.step > 15)
         throw core::Error(where(file, n["step"]) + ": step " + std::to_string(c.step) + " outside 0..15 (0 = mean)");
       read(file, n, "model", c.model);
+      readRatioTo(file, n, c);
       needBound();
       break;
     }
     case CheckType::kObjectPersistence: {
       checkKeys(file, n, "object_persistence check",
-                {"type", "name", "class", "horizon", "min_seen", "model", "min", "max", "min_ratio", "max_ratio"});
+                {"type", "name", "class", "horizon", "min_seen", "model", "min", "max", "min_ratio", "max_ratio",
+                 "ratio_to"});
       clsIn(kAgentNames, "agent class");
       read(file, n, "horizon", c.horizon);
       const double steps = c.horizon / 0.1;
@@ -125,6 +138,7 @@ CheckConfig parseCheck(const fs::path& file, const fs::path& base, const YAML::N
       read(file, n, "min_seen", c.min_seen);
       if (c.min_seen < 1) throw core::Error(where(file, n["min_seen"]) + ": min_seen must be >= 1");
       read(file, n, "model", c.model);
+      readRatioTo(file, n, c);
       needBound();
       break;
     }
@@ -462,6 +476,7 @@ nlohmann::json caseToJson(const core::CaseConfig& c) {
     if (k.max) e["max"] = *k.max;
     if (k.min_ratio) e["min_ratio"] = *k.min_ratio;
     if (k.max_ratio) e["max_ratio"] = *k.max_ratio;
+    if (k.ratio_to != "persistence") e["ratio_to"] = k.ratio_to;
     if (!k.file.empty()) e["file"] = k.file.string();
     if (!k.input.empty()) e["input"] = k.input.string();
     if (k.type == CheckType::kGoldenGrid) {

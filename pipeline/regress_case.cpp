@@ -464,13 +464,15 @@ void judge(CheckResult& r, const core::CheckConfig& k, double value, double ref,
     if (!std::isfinite(ref)) {
       r.pass = false;
       r.error = true;
-      r.message = r.name + ": the persistence baseline's value is missing, ratio bounds cannot be checked";
+      r.message = r.name + ": the " + k.ratio_to + " baseline's value is missing, ratio bounds cannot be checked";
       return;
     }
     if (k.min_ratio)
-      test("min_ratio", *k.min_ratio * ref, true, "min_ratio " + fmt(*k.min_ratio) + " x persistence " + fmt(ref));
+      test("min_ratio", *k.min_ratio * ref, true,
+           "min_ratio " + fmt(*k.min_ratio) + " x " + k.ratio_to + " " + fmt(ref));
     if (k.max_ratio)
-      test("max_ratio", *k.max_ratio * ref, false, "max_ratio " + fmt(*k.max_ratio) + " x persistence " + fmt(ref));
+      test("max_ratio", *k.max_ratio * ref, false,
+           "max_ratio " + fmt(*k.max_ratio) + " x " + k.ratio_to + " " + fmt(ref));
   }
   if (r.pass) {
     std::string all;
@@ -545,7 +547,7 @@ void predictorCheck(CheckResult& r, const core::CheckConfig& k, const json& metr
     return;
   }
   const json& m = metrics["models"][model];
-  const json* ref = metrics["models"].contains("persistence") ? &metrics["models"]["persistence"] : nullptr;
+  const json* ref = metrics["models"].contains(k.ratio_to) ? &metrics["models"][k.ratio_to] : nullptr;
   if (k.type == CheckType::kMetric) {
     judge(r, k, metricValue(m, k), ref ? metricValue(*ref, k) : kNaN);
     return;

@@ -26,8 +26,9 @@ enum class CheckType : std::uint8_t {
 };
 
 /// One check of a case. Bounds: `min` / `max` are absolute; `min_ratio` / `max_ratio`
-/// are relative to the persistence baseline's value of the same quantity on the same
-/// data (predictor checks only), e.g. max_ratio 0.8 = "at most 0.8 x persistence".
+/// are relative to a non-learned reference's value of the same quantity on the same
+/// data (predictor checks only; `ratio_to`, persistence by default), e.g. max_ratio 0.8 =
+/// "at most 0.8 x persistence".
 struct CheckConfig {
   CheckType type = CheckType::kMetric;
   std::string name;  ///< unique within the case ("" = derived from type and parameters)
@@ -39,6 +40,9 @@ struct CheckConfig {
   double horizon = 1.0;  ///< kObjectPersistence: prediction horizon [s] (0.1 .. 1.5)
   int min_seen = 1;      ///< kObjectPersistence: fewer seen objects fail the check [-]
   std::string model;     ///< "" = the case's model (its report name "model")
+  /// The reference of min_ratio / max_ratio: "persistence", "constant_velocity",
+  /// "ego_motion_persistence" (eval::baselineNames(); the oracle is not a reference)
+  std::string ratio_to = "persistence";
 
   // kAgentCount / kPoints / kCells / kAgentOccupancy: a class (agent class for
   // agent_count / agent_occupancy, SMGM class or eOGM state for points / cells, "all").

@@ -28,7 +28,7 @@ cases:
     sequences: 3
     model: ours_motion
     checks:
-      - {type: metric, metric: mse, max: 0.08, max_ratio: 2.0}
+      - {type: metric, metric: mse, max: 0.08, max_ratio: 1.0}   # 5 seeds: 0.0069-0.0139, 0.49-0.82 x persistence
       - {type: agent_count, class: all, min: 1.5, max: 15}
       - {type: points, class: pedestrian, min: 0.0005}
       - {type: points, class: road, min: 0.18, max: 0.45}
@@ -46,7 +46,7 @@ cases:
     sequences: 3
     model: ours_motion
     checks:
-      - {type: metric, metric: mse, max: 0.08, max_ratio: 1.6}
+      - {type: metric, metric: mse, max: 0.08, max_ratio: 1.0}   # 5 seeds: 0.013-0.026, 0.27-0.80 x persistence
       - {type: agent_count, class: all, min: 0.2, max: 15}
       - {type: points, class: road, min: 0.12, max: 0.45}
       - {type: points, class: others, max: 0.0001}
@@ -89,7 +89,7 @@ cases:
     sequences: 3
     model: ours_motion
     checks:
-      - {type: metric, metric: mse, max: 0.12, max_ratio: 1.2}
+      - {type: metric, metric: mse, max: 0.12, max_ratio: 0.85}  # 5 seeds: 0.022-0.058, 0.32-0.63 x persistence
       - {type: points, class: pedestrian, min: 0.00005}
       - {type: points, class: others, max: 0.0001}
       - {type: cells, class: road, min: 0.07, max: 0.22}
@@ -111,12 +111,13 @@ cases:
       - {type: ground_removal, quantity: recall, min: 0.9}
       - {type: agent_occupancy, class: all, min: 0.3}
   # Moving objects held by the predictor. 160 frames = 15 overlapping windows (stride 10),
-  # so 12-43 moving cars and 24-76 moving objects are seen per run (counted per window);
+  # so 12-36 moving cars and 24-57 moving objects are seen per run (counted per window);
   # fewer windows leave too few objects for a bound (docs/REGRESSION.md "Object
-  # persistence"). Over 10 seeds the shipped ours holds 0.46-1.00 of the cars and
-  # 0.35-0.96 of all moving objects one step (0.1 s) ahead, MSE 0.79-1.08 x persistence;
-  # an untrained model holds none (9.5 x persistence). Longer horizons spread too widely
-  # over seeds for a bound (cars at 0.2 s: 0.16-0.69, at 0.5 s: 0.00-0.50).
+  # persistence"). Over 5 seeds ours-motion holds 0.885-1.00 of the cars and 0.93-1.00 of
+  # all moving objects one step (0.1 s) ahead (a model that drops them holds 0); its MSE is
+  # 0.48-0.81 x persistence and 0.675-0.838 x ego-motion persistence, where an untrained
+  # ours-motion (its non-learned prior) scores 0.941-0.976 x, so the second bound catches it.
+  # At 0.5-1.5 s the held share spreads 0-0.48 over seeds (persistence's 0-0.52): no bound.
   - name: intersection_objects
     scenario: ../intersection.yaml
     frames: 160
@@ -124,9 +125,10 @@ cases:
     sequences: 15
     model: ours_motion
     checks:
-      - {type: metric, metric: mse, max_ratio: 2.0}
-      - {type: object_persistence, class: car, horizon: 0.1, min: 0.3, min_seen: 5}
-      - {type: object_persistence, class: all, horizon: 0.1, min: 0.25, min_seen: 10}
+      - {type: metric, metric: mse, max_ratio: 1.0}
+      - {type: metric, metric: mse, max_ratio: 0.9, ratio_to: ego_motion_persistence, name: metric.mse.vs_ego_motion}
+      - {type: object_persistence, class: car, horizon: 0.1, min: 0.7, min_seen: 5}
+      - {type: object_persistence, class: all, horizon: 0.1, min: 0.75, min_seen: 10}
   # The shipped PredNet on the same situation. Over 10 seeds: MSE 0.78-0.98 x persistence
   # (untrained: 9.9 x); cars held at 0.1 s 0.46-0.92, all moving objects 0.51-0.92
   # (untrained: 0). At 0.5 s it holds 0.00-0.50 of the cars, too wide for a bound.

@@ -31,10 +31,16 @@ TEST(EvaluateRun, ScoresFilesAndBaselinesAndWritesTheReport) {
   const auto r = ogm::eval::evaluateRun(o);
   EXPECT_EQ(r.samples, 4u);
   EXPECT_EQ(last, 4u);
-  ASSERT_EQ(r.models.size(), 3u);
+  ASSERT_EQ(r.models.size(), 5u);
   EXPECT_EQ(r.models[0].name, "mine");
   EXPECT_EQ(r.models[1].name, "persistence");
   EXPECT_EQ(r.models[2].name, "constant_velocity");
+  EXPECT_EQ(r.models[3].name, "ego_motion_persistence");
+  EXPECT_EQ(r.models[4].name, "oracle_motion");
+  EXPECT_EQ(r.models[3].kind, "baseline");
+  EXPECT_EQ(r.models[4].kind, "oracle");
+  // the oracle moves the car with its true future box: it still holds it at the last step
+  EXPECT_EQ(r.models[4].metrics.persistence[0][14].held, 4u);
   EXPECT_DOUBLE_EQ(r.models[0].latency_ms, 3.0);
   // the file holds the persistence baseline's predictions: identical scores
   EXPECT_DOUBLE_EQ(r.models[0].metrics.mse.overall.mean, r.models[1].metrics.mse.overall.mean);

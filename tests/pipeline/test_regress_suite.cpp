@@ -100,6 +100,13 @@ TEST(RegressSuite, RejectsBadBoundsAndPredictorChecksWithoutModel) {
   EXPECT_NE(one("{type: bogus}").find("unknown check type 'bogus'"), std::string::npos);
   EXPECT_TRUE(
       one("{type: metric, metric: is, step: 15, min_ratio: 0.5}", "    model: x.h5\n    sequences: 1\n").empty());
+  // ratio_to names the reference of the ratio bounds
+  const std::string m = "    model: x.h5\n    sequences: 1\n";
+  EXPECT_TRUE(one("{type: metric, metric: mse, max_ratio: 0.9, ratio_to: ego_motion_persistence}", m).empty());
+  EXPECT_NE(one("{type: metric, metric: mse, max_ratio: 0.9, ratio_to: oracle_motion}", m).find("unknown ratio_to"),
+            std::string::npos);
+  EXPECT_NE(one("{type: metric, metric: mse, max: 0.9, ratio_to: constant_velocity}", m).find("without min_ratio"),
+            std::string::npos);
 }
 
 TEST(RegressSuite, WholeFileErrorsThrow) {
