@@ -252,7 +252,8 @@ bool trainPhase(Context& ctx, Model& model, const PhaseFiles& f, const std::stri
         model.resetOptimizer();
         st.stage = 2;
         st.epoch = 0;
-        st.best_val = std::numeric_limits<double>::infinity();
+        // a stage 2 of no epochs (the motion models' single stage) keeps stage 1's best
+        if (cfg.train.stage2.epochs > 0) st.best_val = std::numeric_limits<double>::infinity();
         continue;
       }
       st.done = true;
