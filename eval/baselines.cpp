@@ -117,13 +117,31 @@ void checkPoses(const char* who, const double* poses, int n) {
 
 core::Pose2 poseAt(const double* poses, int i) { return {poses[3 * i], poses[3 * i + 1], poses[3 * i + 2]}; }
 
-/// A box of an agent row (centre, yaw, half extents grown by the margin).
+/// A box of an agent row (centre, yaw, half extents grown by the margin), with its
+/// rotation and bounding radius precomputed: the oracle tests every cell against every box.
 struct Box {
   std::uint32_t id;
   core::Pose2 pose;  // box frame in the ego frame
   double hl, hw;
+  double c = 1, s = 0, r2 = 0;
+  void prepare() {
+    c = std::cos(pose.yaw);
+    s = std::sin(pose.yaw);
+    r2 = hl * hl + hw * hw;
+  }
+  /// The point q (ego frame) in the box frame.
+  Eigen::Vector2d local(const Eigen::Vector2d& q) const {
+    const double dx = q.x() - pose.x, dy = q.y() - pose.y;
+    return {c * dx + s * dy, -s * dx + c * dy};
+  }
+  /// The box-frame point l in the ego frame.
+  Eigen::Vector2d world(const Eigen::Vector2d& l) const {
+    return {pose.x + c * l.x() - s * l.y(), pose.y + s * l.x() + c * l.y()};
+  }
   bool contains(const Eigen::Vector2d& q) const {
-    const Eigen::Vector2d l = pose.inverseTransform(q);
+    const double dx = q.x() - pose.x, dy = q.y() - pose.y;
+    if (dx * dx + dy * dy > r2) return false;
+    const Eigen::Vector2d l = local(q);
     return std::abs(l.x()) <= hl && std::abs(l.y()) <= hw;
   }
 };
@@ -138,6 +156,7 @@ std::vector<Box> boxesOf(const OracleInput& t, int frame, float margin) {
     if (!std::isfinite(row[2]) || !std::isfinite(row[3]) || !std::isfinite(row[4])) continue;
     out.push_back(
         {static_cast<std::uint32_t>(row[0]), {row[2], row[3], row[4]}, 0.5 * row[5] + margin, 0.5 * row[6] + margin});
+    out.back().prepare();
   }
   return out;
 }
@@ -194,8 +213,7 @@ std::vector<float> oracleMotionBaseline(const float* observed, int obs, const Or
         const Eigen::Vector2d q = cellCentre(g, r, c);
         const auto hit = std::find_if(moved.begin(), moved.end(), [&](const auto& m) { return m.first.contains(q); });
         if (hit != moved.end()) {  // inside an agent's box now: where that point of the box was
-          sampleMasses(last, g, hit->second.pose.transform(hit->first.pose.inverseTransform(q)), dst[i],
-                       dst[cells + i]);
+          sampleMasses(last, g, hit->second.world(hit->first.local(q)), dst[i], dst[cells + i]);
           continue;
         }
         const Eigen::Vector2d p = rel.transform(q);

@@ -34,7 +34,8 @@ TEST(EvaluateCli, PredFileAndBaselines) {
   EXPECT_NE(r.out.find("user_model"), std::string::npos) << r.out;
   std::ifstream f(out / "metrics.json");
   const auto j = nlohmann::json::parse(f);
-  EXPECT_EQ(j["model_order"].size(), 3u);
+  EXPECT_EQ(j["model_order"].size(), 5u);  // the file and the four non-learned references
+  EXPECT_EQ(j["models"]["oracle_motion"]["kind"], "oracle");
   EXPECT_EQ(j["models"]["user_model"]["mse"]["per_step"].size(), 15u);
   // per-sample scores, in split order: their mean is the table's, for every model
   for (const auto& [name, m] : j["models"].items()) {
