@@ -725,3 +725,60 @@ class VerifyModels(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+def motion_entry(mse, is_, dyn, held, seen):
+    m = {k: {"mean": v, "stderr": v / 10, "per_step": [v] * 15} for k, v in
+         (("mse", mse), ("is", is_), ("dynamic_mse", dyn))}
+    m.update({"kind": "model", "latency_ms": 50.0, "object_persistence": {},
+              "object_persistence_all": {"held": [held] * 3, "seen": [seen] * 3,
+                                         "rate": [held / seen] * 3}})
+    return m
+
+
+class MotionBlocks(unittest.TestCase):
+    """scripts/results-tables' @motion blocks on a small results/motion.json."""
+
+    def setUp(self):
+        self.rt = load_script("results-tables")
+        p = {"diff": 0.003, "stderr": 0.001, "samples": 10}
+        doc = {"trainings": [], "shipped": {"ours-motion": {"name": "ours-motion-s1", "val_loss": 0.08},
+                                            "prednet-motion": {"name": "prednet-motion-s1", "val_loss": 0.09}},
+               "datasets": {"noisy": {
+                   "title": "test split", "data": "d.h5", "samples": 10, "step_seconds": [0.1 * (i + 1) for i in range(15)],
+                   "model_order": ["ours-motion-s1", "prednet-motion-s1", "prednet", "constant_velocity", "abl-no-flow"],
+                   "models": {"ours-motion-s1": motion_entry(0.02, 12.0, 0.0015, 30, 100),
+                              "prednet-motion-s1": motion_entry(0.021, 13.0, 0.0016, 20, 100),
+                              "prednet": motion_entry(0.03, 20.0, 0.0025, 10, 100),
+                              "constant_velocity": motion_entry(0.025, 14.0, 0.0014, 12, 100),
+                              "abl-no-flow": motion_entry(0.023, 15.0, 0.002, 5, 100)},
+                   "seeds": {}, "paired": {"ours-motion-s1": {"prednet-motion-s1": {k: p for k in
+                                                                                   ("mse", "is", "dynamic_mse")}},
+                                           "abl-no-flow": {"ours-motion-s1": {"mse": p}}}}}}
+        self.tmp = tempfile.TemporaryDirectory()
+        self.rt.MOTION_FILE = os.path.join(self.tmp.name, "motion.json")
+        with open(self.rt.MOTION_FILE, "w", encoding="utf-8") as f:
+            json.dump(doc, f)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def test_targets_state_each_figure_and_whether_it_is_met(self):
+        t = self.rt.block_motion({}, "targets noisy")
+        self.assertIn("| MSE ≥ 20 % below the paper-faithful PredNet | 2.000 vs 3.000 ×10⁻²: 33.3 % lower | **yes** |", t)
+        self.assertIn("| dynamic MSE below constant velocity | 1.500 vs 1.400 ×10⁻³ | no |", t)
+        self.assertIn("30/100 (30.0 %) vs 10/100 (10.0 %) | **yes** |", t)  # 3 x PredNet's rate
+        self.assertIn("(3.0 se) | **yes** |", t)
+
+    def test_paired_and_ablations_split_the_candidates(self):
+        paired = self.rt.block_motion({}, "paired noisy")
+        abl = self.rt.block_motion({}, "ablations noisy")
+        self.assertIn("Ours-motion (motion-aware, semantics), seed 1 | PredNet-motion", paired)
+        self.assertNotIn("without the flow head", paired)
+        self.assertIn("| Ours-motion without the flow head (ablation) | Ours-motion (motion-aware, semantics), seed 1 | "
+                      "0.300 ± 0.100 (3.0) | – | – |", abl)
+
+    def test_missing_dataset_and_unknown_block(self):
+        self.assertIn("not evaluated yet", self.rt.block_motion({}, "table heldout"))
+        with self.assertRaises(SystemExit):
+            self.rt.block_motion({}, "bogus noisy")
